@@ -115,6 +115,12 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/tools/gen-motions.c)
   target_link_libraries(gen-motions PRIVATE ambler_core)
 endif()
 
+# The installed library, its pkg-config file and CMake package; man pages;
+# the udev rule and the Debian package (CPack, last: it packs every install()).
+include(cmake/library.cmake)
+include(cmake/man.cmake)
+include(cmake/package.cmake)
+
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

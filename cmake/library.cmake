@@ -1,0 +1,88 @@
+# SPDX-License-Identifier: MIT
+# The library as installed: libambler.so.0 and libambler.a, both made of the
+# objects of ambler_core and ambler_hw (built with -fvisibility=hidden, so
+# the shared library exports exactly the AMB_API functions), ambler.pc for
+# pkg-config and the CMake package (find_package(ambler): ambler::ambler,
+# ambler::ambler_static). The tests and the ambler command keep linking the
+# internal archives, which also reach the functions outside the API.
+include(CMakePackageConfigHelpers)
+
+set(AMBLER_LIB_OBJECTS $<TARGET_OBJECTS:ambler_core>)
+set_target_properties(ambler_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+get_target_property(_ambler_hw_type ambler_hw TYPE)
+if(_ambler_hw_type STREQUAL "STATIC_LIBRARY")
+  set_target_properties(ambler_hw PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  list(APPEND AMBLER_LIB_OBJECTS $<TARGET_OBJECTS:ambler_hw>)
+endif()
+
+# What the library needs besides libc, as pkg-config modules and as -l
+# names: only the optional backends whose file is compiled in.
+# Entries: source file stem, pkg_check_modules prefix, pkg-config module.
+set(AMBLER_LIB_BACKENDS
+  serialport:SERIALPORT:libserialport
+  modbus:MODBUS:libmodbus
+  gpiod:GPIOD:libgpiod
+  maestro:LIBUSB:libusb-1.0
+  yaml:YAML:yaml-0.1)
+set(AMBLER_LIB_PC_REQUIRES "")
+set(AMBLER_LIB_LINK_NAMES m util)
+set(AMBLER_LIB_FEATURES "")
+foreach(entry IN LISTS AMBLER_LIB_BACKENDS)
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 stem)
+  list(GET entry 1 prefix)
+  list(GET entry 2 module)
+  set(compiled ${AMBLER_HW_SOURCES})
+  list(FILTER compiled INCLUDE REGEX "/${stem}\\.c$")
+  if(compiled)
+    list(APPEND AMBLER_LIB_PC_REQUIRES ${module})
+    list(APPEND AMBLER_LIB_LINK_NAMES ${${prefix}_LIBRARIES})
+    list(APPEND AMBLER_LIB_FEATURES ${stem})
+  endif()
+endforeach()
+
+add_library(ambler_shared SHARED ${AMBLER_LIB_OBJECTS})
+# The internal archives bring the include directories and the backends'
+# libraries; their objects are all in already, so nothing more is pulled.
+target_link_libraries(ambler_shared PRIVATE ambler_hw ambler_core)
+target_link_options(ambler_shared PRIVATE -Wl,--no-undefined -Wl,--as-needed)
+target_include_directories(ambler_shared INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(ambler_shared PROPERTIES
+  OUTPUT_NAME ambler EXPORT_NAME ambler
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+add_library(ambler_static STATIC ${AMBLER_LIB_OBJECTS})
+target_include_directories(ambler_static INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(ambler_static INTERFACE ${AMBLER_LIB_LINK_NAMES})
+set_target_properties(ambler_static PROPERTIES OUTPUT_NAME ambler EXPORT_NAME ambler_static)
+
+add_library(ambler::ambler ALIAS ambler_shared)
+add_library(ambler::ambler_static ALIAS ambler_static)
+
+install(TARGETS ambler_shared ambler_static EXPORT amblerTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# ambler.pc finds its prefix from where it is installed (${pcfiledir}), so
+# the same file serves a DESTDIR tree, /usr/local and the Debian package.
+set(AMBLER_PC_DIR ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+file(RELATIVE_PATH AMBLER_PC_TO_PREFIX /${AMBLER_PC_DIR} /)
+string(REGEX REPLACE "/$" "" AMBLER_PC_TO_PREFIX "${AMBLER_PC_TO_PREFIX}")
+list(JOIN AMBLER_LIB_PC_REQUIRES ", " AMBLER_PC_REQUIRES_PRIVATE)
+set(AMBLER_PC_LIBS_PRIVATE "-lm -lutil")
+configure_file(cmake/ambler.pc.in ${CMAKE_BINARY_DIR}/ambler.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/ambler.pc DESTINATION ${AMBLER_PC_DIR})
+
+set(AMBLER_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ambler)
+install(EXPORT amblerTargets NAMESPACE ambler:: DESTINATION ${AMBLER_CMAKE_DIR})
+configure_package_config_file(cmake/amblerConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/amblerConfig.cmake INSTALL_DESTINATION ${AMBLER_CMAKE_DIR})
+# 0.x: a new minor version may change the interface.
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/amblerConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/amblerConfig.cmake ${CMAKE_BINARY_DIR}/amblerConfigVersion.cmake
+  DESTINATION ${AMBLER_CMAKE_DIR})
