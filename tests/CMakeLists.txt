@@ -14,6 +14,9 @@ if(TARGET gen-motions)
   target_compile_definitions(ambler_testutil PUBLIC AMBLER_TEST_GEN_MOTIONS="$<TARGET_FILE:gen-motions>")
 endif()
 
+# The installed library, man pages and package: tests/install/.
+add_subdirectory(install)
+
 file(GLOB AMBLER_TESTS CONFIGURE_DEPENDS test-*.c)
 foreach(src IN LISTS AMBLER_TESTS)
   get_filename_component(name ${src} NAME_WE)

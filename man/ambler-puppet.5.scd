@@ -1,0 +1,155 @@
+ambler-puppet(5)
+
+# NAME
+
+ambler-puppet - the puppet file of ambler: bus, servos, calibration, limits, presets
+
+# DESCRIPTION
+
+A puppet file describes one servo puppet for *ambler run*, *ambler check*
+and *ambler calibrate* (*ambler*(1)): its bus, each servo (which joint or
+mix of joints it drives, its calibration table and limits), the rest pose,
+the control rate, what to do on a fault and at the end, and named gait
+presets. It is YAML.
+
+Loading checks everything before anything is used: an error names the
+file, the line and the key, and a file that fails loads nothing. Unknown
+keys and repeated keys are errors.
+
+# TOP LEVEL
+
+*version*
+	Format version; this ambler reads 1 (default 1).
+
+*name*
+	Free text.
+
+*bus.protocol*
+	Codec: dxl2 (Dynamixel Protocol 2.0), dxl1, scs, sts (default dxl2).
+
+*bus.port*
+	sim for the in-process simulated chain, or a device path
+	(/dev/ttyUSB0; a /dev/pts/N of *ambler sim* uses the pseudo-terminal
+	transport). Default sim.
+
+*bus.baud*
+	Bits per second (default 1000000).
+
+*rate\_hz*
+	Control rate, 1..2000 (default 100).
+
+*read\_every*
+	Read present positions every N-th cycle (default 1).
+
+*fault\_policy*
+	What the loop does when a servo stops answering or reports an alarm:
+	hold (the others hold their present goal), rest (the others go to the
+	rest pose) or torque-off (every servo's torque off at once). Default
+	hold.
+
+*stop\_policy*
+	After the soft stop: torque-off or hold (default torque-off).
+
+*rest\_pose*
+	Mapping of joint name to degrees; joints not named rest at 0.
+
+*presets*
+	Mapping of preset name to gait parameters (see PRESETS).
+
+*default\_preset*
+	Preset *ambler run* starts from without *--preset*.
+
+*servo\_defaults*
+	Any servo key except id, joint and name, given once for all servos.
+
+*servos*
+	List of 1..32 servos (required).
+
+# SERVOS
+
+*id*
+	Bus id, 0..252, unique.
+
+*model*
+	xl430, xm430, ax12, sts3215, scs0009.
+
+*joint*
+	The joint it drives (lf.elbow), or a linear mix of joints for linkages
+	that couple them: 0.6\*lf.carpus + 0.4\*lf.fetlock, -rh.hock (up to 4
+	terms, each joint once).
+
+*name*
+	Label for recordings; default: the joint name, or servo<ID> for a mix.
+
+*calibration*
+	List of [angle\_deg, ticks] pairs, 2..32.
+
+*limits\_deg*
+	\[min, max] servo angle allowed.
+
+*max\_velocity\_dps*
+	Degrees per second of the servo angle.
+
+*max\_accel\_dps2*
+	Degrees per second squared.
+
+Joint names are lf.shoulder lf.elbow lf.carpus lf.fetlock lh.hip lh.stifle
+lh.hock lh.fetlock and the same for rf and rh; angles are degrees from the
+neutral pose, positive swinging the lower bone forward (*ambler-motion*(5)).
+A servo's angle is its mix of the joint angles.
+
+# CALIBRATION TABLES
+
+A table is what is measured on the real puppet (*ambler calibrate*): the
+joint at a marked angle, the servo's present position read. Between points
+the mapping is linear; beyond the first and last point it holds the end
+value. The angles must be strictly monotonic as listed and so must the
+ticks, in either direction (a servo mounted mirrored counts down). Every
+tick value lies inside the model's position range (0..4095 for the X-series
+and STS3215, 0..1023 for AX-12A and SCS0009), *limits\_deg* inside the
+table's angles, and the rest pose inside every servo's limits.
+
+The velocity and acceleration limits are turned into ticks with the
+table's flattest segment, so they hold on every segment.
+
+# PRESETS
+
+Each preset is a set of gait parameters named as the options of *ambler
+angles* without their dashes: gait, weight, age, speed, speed-multiplier,
+period-walk, period-trot, period-run, or any other trait axis of the motion
+library. *ambler run* _PUPPET_ *--preset* _NAME_ starts from it; options on
+the command line override it.
+
+# EXAMPLE
+
+```
+version: 1
+name: example horse
+bus:
+  protocol: dxl2
+  port: sim
+  baud: 1000000
+rate_hz: 100
+fault_policy: rest
+stop_policy: torque-off
+default_preset: walk
+rest_pose:
+  lf.elbow: 10
+presets:
+  walk: { gait: walk, weight: 0, age: 0, speed-multiplier: 0.4 }
+servo_defaults:
+  model: xl430
+  max_velocity_dps: 330
+  max_accel_dps2: 6000
+servos:
+  - id: 1
+    joint: lf.shoulder
+    limits_deg: [-100, 30]
+    calibration: [[-110, 811], [0, 2048], [40, 2501]]
+```
+
+The full example, a 16-servo horse, is config/horse.yaml in the sources.
+
+# SEE ALSO
+
+*ambler*(1), *ambler-motion*(5)

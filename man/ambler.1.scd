@@ -1,0 +1,529 @@
+ambler(1)
+
+# NAME
+
+ambler - make servo puppets of four-legged animals walk, trot and run
+
+# SYNOPSIS
+
+*ambler* _COMMAND_ [_OPTIONS_]...
+
+*ambler* *help* [_COMMAND_]
+
+*ambler* *--version*
+
+# DESCRIPTION
+
+ambler plays a perception-based procedural gait model on a servo puppet of
+a quadruped. A library of Fourier-series models of joint rotations, one per
+gait (walk, trot, run) and trait (light, heavy, young, old), is blended by
+gait type, weight, age and speed into a continuous, cyclic pose of all four
+legs. The pose is mapped through each servo's calibration table and safety
+limits and sent as one sync write per cycle to a Dynamixel (Protocol 2.0 or
+1.0) or Feetech (SCS/STS) servo bus, or to the built-in simulated servo
+chain, which speaks the same bytes.
+
+# OPTIONS
+
+Every command takes these:
+
+*-h*, *--help*
+	Describe the command and its options (*ambler help* _COMMAND_ says the
+	same); *ambler --help* lists the commands.
+
+*--version*
+	Print the version (*ambler --version*).
+
+# COMMANDS
+
+## ambler run
+
+*ambler run* _PUPPET_ [_OPTIONS_] [_gait parameters_]
+
+Play the gait on the puppet's servos (*ambler-puppet*(5)): every cycle the
+pose is mapped through each servo's calibration table, clamped and
+rate-limited, and sent as one sync write; present positions are read back.
+The run starts softly from where the servos are and ends softly at the rest
+pose. Ctrl-C stops softly; a second Ctrl-C switches torque off at once.
+
+*--bus* sim|_PORT_
+	The in-process simulated chain, or a serial port (default: the puppet
+	file's bus.port).
+
+*--preset* _NAME_
+	Start from a preset of the puppet file (default: its default\_preset).
+	Options on the command line override it.
+
+*--duration* _S_
+	Gait time before the soft stop (default 10; 0: until stopped).
+
+*--rate* _HZ_
+	Control rate (default: the puppet's rate\_hz).
+
+*--read-every* _N_
+	Read present positions every _N_-th cycle.
+
+*--record* _FILE_
+	Write the recording (CSV, one row per cycle) and its events to
+	_FILE_.events.csv, for *ambler check*.
+
+*--sim-start* mid|rest|scatter
+	Simulated servos start mid-range, at rest, or where a hand left them
+	(scatter, the default).
+
+*--sim-fault* _SPEC_
+	Inject a simulator fault (e.g. 5:noreply@3s); repeatable. _SPEC_ is
+	that of *ambler sim --fault*.
+
+*--no-realtime*
+	Run the cycles back to back (simulated bus only); the times recorded
+	are the scheduled ones. For tests and previews.
+
+*--priority* _N_
+	Real-time priority (SCHED\_FIFO) of the loop, when allowed (default 50;
+	0: an ordinary process).
+
+*--quiet*
+	No status line or log.
+
+Keys on a terminal: *w* *t* *r* walk, trot, run (with the speed of the
+puppet's preset of that name, if it has one); *h* *l* heavier, lighter; *o*
+*y* older, younger; *+* *-* faster, slower; space or *q* soft stop.
+
+## ambler check
+
+*ambler check* _RECORDING_ *--puppet* _PUPPET_ [_OPTIONS_]
+
+Judge a recording of *ambler run*: every goal inside the calibrated range,
+every step within the velocity and acceleration limits, cycle timing,
+tracking of goal by present position, continuity through parameter changes,
+soft start from the present pose, no faults; and, with *--against*, the
+largest deviation per servo from a reference recording. Exit status 0 only
+when everything holds, 1 when a check fails.
+
+*--puppet* _FILE_
+	The puppet the recording was made with (required).
+
+*--events* _FILE_
+	Events file (default: _RECORDING_ with .events.csv).
+
+*--against* _REFERENCE_
+	Compare with a reference recording.
+
+*--tolerance* _TICKS_
+	Allowed goal deviation from the reference (default 2).
+
+*--tracking* _TICKS_
+	Allowed tracking error after the response delay (default 80).
+
+*--timing* _FRACTION_
+	Allowed p99 period error, as a fraction of the period (default 0.25).
+
+*--rate* _HZ_
+	Control rate (default: from the recording's events).
+
+*--allow-faults*
+	Recorded servo faults do not fail the check.
+
+*--no-events*
+	Judge a recording that has no events file (faults, clamps and changes
+	then go unjudged).
+
+*--json*
+	Print the report as JSON.
+
+*--plot* _FILE.svg_
+	Draw commanded (solid) and present (dashed) positions.
+
+*--plot-servos* _A,B,..._
+	Servos to draw (default: the first four).
+
+## ambler calibrate
+
+*ambler calibrate* _PUPPET_ *--joint* _LABEL_ [_OPTIONS_]
+
+Build a servo's calibration table on the real puppet: its torque goes off,
+you move the joint to each marked angle and press Enter, and ambler reads the
+servo's present position. The new table replaces the servo's calibration in
+the puppet file; every other line, comments included, stays. The file is
+only written when the result loads and checks. At each prompt Enter takes
+the reading, *s* skips the angle, *q* quits without writing.
+
+*--joint* _LABEL_
+	The servo: its joint name or name: label.
+
+*--angles* _A,B,..._
+	Angles to measure, degrees (default: the table's own).
+
+*--bus* sim|_PORT_
+	The bus (default: the puppet file's).
+
+*-o*, *--output* _FILE_
+	Write there instead of _PUPPET_.
+
+*--sim-offset* _TICKS_
+	Simulated bus: the servo sits _TICKS_ away from where the present table
+	puts each angle (a re-mounted horn).
+
+## ambler angles
+
+*ambler angles* [_OPTIONS_] [_gait parameters_]
+
+Print one row per time step: t\_s, then the 16 joint angles in degrees
+(lf.shoulder .. lh.fetlock, then rf.\* and rh.\*), relative to the neutral
+pose (*ambler-motion*(5)).
+
+*--from* _T_
+	First time, seconds (default 0; at most 1e6).
+
+*--to* _T_
+	Last time, seconds (default 2; at most 1e6).
+
+*--step* _DT_
+	Time step, seconds (default 0.01).
+
+*--format* csv|table
+	Output format.
+
+*--plot* _FILE.svg_
+	Also draw the joint curves as an SVG chart.
+
+## ambler render
+
+*ambler render* [*--shape* _NAME_|_FILE_] [_gait parameters_] [_OPTIONS_] *-o* _OUT.svg_
+
+*ambler render* ... *--frames* _DIR_
+
+Draw the synthesized gait on a shape as a point-light display: an animated
+SVG that plays in a browser, or numbered still SVG frames for video tools.
+Points are coloured as in the thesis: left blue, right red, centre purple.
+The trunk is carried level at the height that keeps the lowest stance foot
+on the ground line.
+
+*--shape* _S_
+	Shipped preset or shape file (default horse).
+
+*--duration* _S_
+	Seconds of motion (default 4; at most 600).
+
+*--strides* _N_
+	Instead: _N_ strides of the starting gait, so the animation loops
+	seamlessly.
+
+*--fps* _N_
+	Frames per second (default 30, 1..120).
+
+*--bones*
+	Draw the bones as well as the joints.
+
+*--parts* fore|hind|all
+	Only the fore or hind legs (default all).
+
+*--trails*
+	Draw each toe's path (relative to the body).
+
+*--view* right|left
+	The side the viewer stands on (default right).
+
+*--width* _PX_
+	Picture width in pixels (default 800).
+
+*-o*, *--output* _FILE_
+	The animated SVG.
+
+*--frames* _DIR_
+	Write _DIR_/frame-00000.svg ... instead (_DIR_ is created; frames left
+	there by a longer render are removed).
+
+## ambler analyze
+
+*ambler analyze* [*--shape* _NAME_|_FILE_] [_gait parameters_] [_OPTIONS_]
+
+Play one stride of the synthesized gait on a shape (forward kinematics,
+rigid level trunk) and print, per leg: duty factor, strike and lift phase,
+stride length, body speed, how far the toe rises during contact, swing
+clearance and slip; and the body height that keeps the stance feet on the
+ground.
+
+*--shape* _S_
+	Shipped preset or shape file (default horse).
+
+*--at* _T_
+	Analyse the stride that starts at time _T_, seconds (default 0; at most
+	1e6; use it after *--change*).
+
+*--samples* _N_
+	Poses per stride (default 400).
+
+*--contact-tol* _M_
+	Contact tolerance, metres (default 0.2 % of the mean leg length).
+
+*--plot* _FILE.svg_
+	Draw the toe heights over the stride.
+
+## ambler shape
+
+*ambler shape list*++
+*ambler shape show* _NAME_|_FILE_++
+*ambler shape mirror* _IN_ *--from* left|right *-o* _OUT_++
+*ambler shape scale* _IN_ *--factor* _F_ *-o* _OUT_++
+*ambler shape import-thesis* _FILE_ [*--scale* _M_] *-o* _OUT_++
+*ambler shape import-bvh* _FILE_ [*--map* _MAP_] [*--frame* _N_] [*--name* _NAME_] *-o* _OUT_
+
+Creature shapes: joint positions in metres, x forward, y up, z to the
+animal's left. _NAME_ is a shipped preset; anything with a '/' or ending in
+.shape is a file.
+
+*list*
+	The shipped presets with their withers height and source.
+
+*show*
+	Points, bone lengths and rest rotations.
+
+*mirror*
+	Copy one side's legs onto the other (*--from* the side to copy).
+
+*scale*
+	Multiply every coordinate by *--factor* _F_ (> 0).
+
+*import-thesis*
+	Read the thesis's shape text file; ambler (x,y,z) = (tz,ty,tx) \* _M_,
+	_M_ metres per thesis unit (*--scale*, default 0.1).
+
+*import-bvh*
+	A shape from a BVH skeleton: its rest pose, or *--frame* _N_ (from 0);
+	*--map* _MAP_ says which BVH joints are which points (default: the
+	shipped quadruped.map); *--name* names the shape.
+
+*-o*, *--output* _OUT_
+	File to write (native format).
+
+## ambler fit
+
+*ambler fit* _SAMPLES.csv_ *--gait* _G_ *--trait* _T_[,_T_...] *-o* _OUT_ [_OPTIONS_]++
+*ambler fit* *--bvh* _FILE_ [*--frames* _A_:_B_] [*--map* _MAP_] *--gait* _G_ *--trait* _T_... *-o* _OUT_
+
+Fit a motion example (*ambler-motion*(5)) to one or more whole cycles of
+sampled joint angles. _SAMPLES.csv_: a header row naming a time column (t\_s)
+and joint columns (lf.shoulder ... rh.fetlock, degrees relative to the
+neutral pose), then rows. Joints without a column are reported and left at
+the neutral pose.
+
+*--gait* walk|trot|run
+	The example's gait.
+
+*--trait* _T_[,_T_...]
+	light, heavy, young, old, or _AXIS_=_LABEL_:low|high.
+
+*--harmonics* _K_
+	Fourier harmonics (default 8, at most 32).
+
+*--cycles* _N_
+	The samples span _N_ whole strides (default 1).
+
+*--period* _S_
+	Stride period in seconds (instead of *--cycles*).
+
+*--right-offset* _P_
+	Make the right side from the left shifted by _P_.
+
+*--max-rms* _DEG_
+	Refuse a fit with a larger RMS residual (default 1.0).
+
+*--force*
+	Write the example even above *--max-rms*.
+
+*--bvh* _FILE_
+	Take the samples from motion capture: each mapped joint's sagittal
+	rotation per frame.
+
+*--frames* _A_:_B_
+	Frames _A_ .. _B_-1 (whole strides; default all).
+
+*--map* _MAP_
+	BVH joints to ambler points (default: the shipped quadruped.map).
+
+*-o*, *--output* _OUT_
+	File to write.
+
+## ambler import-thesis
+
+*ambler import-thesis* *--gait* _G_ *--trait* _T_[,_T_...] _FILE_ *-o* _OUT_
+
+Convert a motion file in the thesis's format (gaitSpeed, sideShift, per
+joint amp, phase, bias\_init, t\_shift, bias\_fix, scalar\_fix, Ts) into a
+native example. The right side is the left shifted by sideShift.
+
+*--gait* walk|trot|run
+	The example's gait.
+
+*--trait* _T_[,_T_...]
+	light, heavy, young, old, or _AXIS_=_LABEL_:low|high.
+
+*--npts* _N_
+	The thesis's Npts (default gaitSpeed/(24 Ts), the only value under which
+	the example repeats every stride).
+
+*--shoulder-blade-offset* _DEG_
+	As the thesis's shldBladeOffset (default 0).
+
+*-o*, *--output* _OUT_
+	File to write.
+
+## ambler sim
+
+*ambler sim* [_OPTIONS_]
+
+Run a chain of simulated servos on a pseudo-terminal. The first line of
+output is the terminal's path; open it like a serial port
+(*ambler scan --port* _PATH_, or a vendor SDK). Serves until SIGINT or SIGTERM.
+
+*--protocol* _P_
+	dxl2, dxl1, scs or sts (default: the model's).
+
+*--model* _M_
+	xl430, xm430, ax12, sts3215, scs0009 (default: the protocol's first;
+	xl430 when neither is given).
+
+*--ids* _LIST_
+	Servo ids, e.g. 1-12 or 1,3,5-8 (default 1-12).
+
+*--baud* _B_
+	Baud rate (default 1000000).
+
+*--pace*
+	Send and receive at the pace the baud rate allows, with each servo's
+	return delay.
+
+*--fault* _SPEC_
+	Misbehave on purpose (repeatable), e.g. 3:noreply, all:bitflip=0.001,
+	5:overload@2.0s, 7:vanish@1.5s, 2:late=3ms, 4:crc, drop=0.01.
+
+*--record* _FILE_
+	Log the traffic as CSV (t\_s,dir,bytes).
+
+*--duration* _S_
+	Stop after _S_ seconds.
+
+*--seed* _N_
+	Seed of the random faults.
+
+## ambler scan
+
+*ambler scan* *--port* _PATH_ *--protocol* _P_ [_OPTIONS_]
+
+Ping every id and list the servos that answer, with their model. _PATH_ is
+a serial device or the pseudo-terminal of *ambler sim*.
+
+*--port* _PATH_
+	Device to open.
+
+*--protocol* _P_
+	dxl2, dxl1, scs or sts.
+
+*--baud* _B_
+	Baud rate (default 1000000).
+
+*--ids* _A-B_
+	Ids to try (default: all the protocol has).
+
+*--transport* _T_
+	pty or serial (default: pty for /dev/pts/\*, else serial when built with
+	libserialport).
+
+*--margin-us* _US_
+	Added to every reply timeout (default: the transport's).
+
+## ambler bench
+
+*ambler bench* [*--json*] [*--quick*] [*--only* _SECTION_]
+
+Measure speed; every figure is measured in this run, with its baseline.
+Sections: core, bus, run.
+
+*--json*
+	Machine-readable output.
+
+*--quick*
+	Shorter runs (less precise).
+
+*--only* _SECTION_
+	Run one section.
+
+# GAIT PARAMETERS
+
+Shared by every command that plays a gait (*run*, *angles*, *render*,
+*analyze*). In a puppet's presets they are written without the dashes.
+
+*--motions* _DIR_
+	Motion library (default: the shipped one; *ambler-motion*(5)).
+
+*--gait* walk|trot|run|_G_
+	Gait type, _G_ in 0..2 (0 walk, 1 trot, 2 run; in between blends).
+
+*--weight* _W_
+	\-50 (light) .. 50 (heavy), default 0.
+
+*--age* _A_
+	\-50 (young) .. 50 (old), default 0.
+
+*--trait* _AXIS_=_V_
+	Any other trait axis of the library, -50 .. 50.
+
+*--speed* auto|locked
+	Period from the traits, or the locked periods below.
+
+*--period-walk* _S_, *--period-trot* _S_, *--period-run* _S_
+	Locked stride period of each gait, seconds.
+
+*--speed-multiplier* _X_
+	Divides the stride period (default 1).
+
+*--change* _T_:_NAME_=_VALUE_[/_RAMP\_S_]
+	At time _T_, move parameter _NAME_ (gait, weight, age, speed,
+	speed-multiplier, ...) to _VALUE_ over _RAMP\_S_ seconds, e.g.
+	2:gait=run/1.5; repeatable.
+
+*--ramp* _S_
+	Default transition time of a change (0.5).
+
+Every parameter change slews from the present value, so no change makes the
+pose jump.
+
+# ENVIRONMENT
+
+*AMBLER\_DATA\_DIR*
+	A data directory searched first: its motions/, shapes/ and maps/ stand
+	in for the shipped ones, each on its own.
+
+# FILES
+
+_PREFIX_/share/ambler/motions/
+	The shipped motion library.
+
+_PREFIX_/share/ambler/shapes/, _PREFIX_/share/ambler/maps/
+	Creature shapes and the BVH map.
+
+/usr/lib/udev/rules.d/60-ambler-serial.rules
+	Serial adapters in group dialout; FTDI latency timer at 1 ms.
+
+# EXIT STATUS
+
+*0*
+	Success.
+
+*1*
+	A failed result: a check that does not hold, a refused fit.
+
+*2*
+	Bad command line.
+
+*3*
+	A malformed or unreadable input file.
+
+*4*
+	A device, port or bus failure, or an output file that cannot be written.
+
+# SEE ALSO
+
+*ambler-puppet*(5), *ambler-motion*(5), *udev*(7)
