@@ -251,7 +251,8 @@ int amb_shape_parse(const char *text, size_t len, const char *name, struct amb_s
 			return amb_diag_set(d, name, r.line, AMB_EPARSE,
 					    "%s given twice (first on line %d)", key, seen[i]);
 		double c[3];
-		char *tok = strtok(rest, " \t");
+		char *save = NULL; /* strtok_r: parsers may run in several threads */
+		char *tok = strtok_r(rest, " \t", &save);
 		for (int k = 0; k < 3; k++) {
 			if (!tok)
 				return amb_diag_set(
@@ -261,7 +262,7 @@ int amb_shape_parse(const char *text, size_t len, const char *name, struct amb_s
 				return amb_diag_set(d, name, r.line, AMB_EPARSE,
 						    "%s: coordinate %c '%s' is not a number", key,
 						    "xyz"[k], tok);
-			tok = strtok(NULL, " \t");
+			tok = strtok_r(NULL, " \t", &save);
 		}
 		if (tok)
 			return amb_diag_set(d, name, r.line, AMB_EPARSE,

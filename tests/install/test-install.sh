@@ -4,7 +4,7 @@
 # of docs/api.md against the installed library only, as a user would:
 #   test-install.sh pkg-config|cmake BUILD_DIR SOURCE_DIR PREFIX [CFLAGS]
 # pkg-config: every installed header compiles on its own, the program links
-#   with `pkg-config --cflags --libs ambler`.
+#   with `pkg-config --cflags --libs ambler`, and with --static to the archive.
 # cmake: a project with find_package(ambler) links ambler::ambler and
 #   ambler::ambler_static.
 # CFLAGS (the sanitizer build's -fsanitize=...) go to compiling and linking.
@@ -80,6 +80,13 @@ pkg-config)
 	cc -std=c11 -Wall -Wextra -Werror $flags $cflags "$tmp/walk.c" -o "$tmp/walk" $libs $flags ||
 		fail "the example of docs/api.md does not build with pkg-config"
 	LD_LIBRARY_PATH=$libdir run_walk "$tmp/walk"
+	# --static: the archive with the libraries ambler.pc declares it needs
+	static=$(pkg-config --static --libs ambler | sed 's/-lambler\b/-l:libambler.a/')
+	# shellcheck disable=SC2086
+	cc -std=c11 $flags $cflags "$tmp/walk.c" -o "$tmp/walk-static" $static $flags ||
+		fail "the example does not link with 'pkg-config --static --libs ambler': $static"
+	ldd "$tmp/walk-static" | grep -q 'libambler\.so' && fail "walk-static needs libambler.so"
+	run_walk "$tmp/walk-static"
 	;;
 cmake)
 	mkdir "$tmp/proj"
