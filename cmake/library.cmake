@@ -7,36 +7,49 @@
 # internal archives, which also reach the functions outside the API.
 include(CMakePackageConfigHelpers)
 
-set(AMBLER_LIB_OBJECTS $<TARGET_OBJECTS:ambler_core>)
-set_target_properties(ambler_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The objects: ambler_core, ambler_hw and the static libraries of this
+# project that ambler_hw links (generated message types, say).
+set(AMBLER_LIB_PARTS ambler_core)
 get_target_property(_ambler_hw_type ambler_hw TYPE)
 if(_ambler_hw_type STREQUAL "STATIC_LIBRARY")
-  set_target_properties(ambler_hw PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  list(APPEND AMBLER_LIB_OBJECTS $<TARGET_OBJECTS:ambler_hw>)
+  list(APPEND AMBLER_LIB_PARTS ambler_hw)
+  get_target_property(_ambler_hw_links ambler_hw LINK_LIBRARIES)
+  foreach(dep IN LISTS _ambler_hw_links)
+    if(TARGET ${dep} AND NOT dep STREQUAL "ambler_core")
+      get_target_property(_imported ${dep} IMPORTED)
+      get_target_property(_type ${dep} TYPE)
+      if(NOT _imported AND _type STREQUAL "STATIC_LIBRARY")
+        list(APPEND AMBLER_LIB_PARTS ${dep})
+      endif()
+    endif()
+  endforeach()
 endif()
+set(AMBLER_LIB_OBJECTS "")
+foreach(part IN LISTS AMBLER_LIB_PARTS)
+  set_target_properties(${part} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  list(APPEND AMBLER_LIB_OBJECTS $<TARGET_OBJECTS:${part}>)
+endforeach()
 
-# What the library needs besides libc, as pkg-config modules and as -l
-# names: only the optional backends whose file is compiled in.
-# Entries: source file stem, pkg_check_modules prefix, pkg-config module.
-set(AMBLER_LIB_BACKENDS
-  serialport:SERIALPORT:libserialport
-  modbus:MODBUS:libmodbus
-  gpiod:GPIOD:libgpiod
-  maestro:LIBUSB:libusb-1.0
-  yaml:YAML:yaml-0.1)
-set(AMBLER_LIB_PC_REQUIRES "")
+# What the archive needs besides libc, as -l names: only for the optional
+# backends whose file is compiled in. Entries: source file stem, then the
+# pkg_check_modules prefix whose _LIBRARIES they are, or =NAME.
+set(AMBLER_LIB_BACKENDS serialport:SERIALPORT modbus:MODBUS gpiod:GPIOD maestro:LIBUSB yaml:YAML
+  ros2:=ddsc)
 set(AMBLER_LIB_LINK_NAMES m util)
 set(AMBLER_LIB_FEATURES "")
 foreach(entry IN LISTS AMBLER_LIB_BACKENDS)
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 stem)
-  list(GET entry 1 prefix)
-  list(GET entry 2 module)
+  list(GET entry 1 libs)
   set(compiled ${AMBLER_HW_SOURCES})
   list(FILTER compiled INCLUDE REGEX "/${stem}\\.c$")
   if(compiled)
-    list(APPEND AMBLER_LIB_PC_REQUIRES ${module})
-    list(APPEND AMBLER_LIB_LINK_NAMES ${${prefix}_LIBRARIES})
+    if(libs MATCHES "^=")
+      string(SUBSTRING "${libs}" 1 -1 libs)
+    else()
+      set(libs ${${libs}_LIBRARIES})
+    endif()
+    list(APPEND AMBLER_LIB_LINK_NAMES ${libs})
     list(APPEND AMBLER_LIB_FEATURES ${stem})
   endif()
 endforeach()
@@ -72,8 +85,11 @@ install(TARGETS ambler_shared ambler_static EXPORT amblerTargets
 set(AMBLER_PC_DIR ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 file(RELATIVE_PATH AMBLER_PC_TO_PREFIX /${AMBLER_PC_DIR} /)
 string(REGEX REPLACE "/$" "" AMBLER_PC_TO_PREFIX "${AMBLER_PC_TO_PREFIX}")
-list(JOIN AMBLER_LIB_PC_REQUIRES ", " AMBLER_PC_REQUIRES_PRIVATE)
-set(AMBLER_PC_LIBS_PRIVATE "-lm -lutil")
+# The archive's dependencies as plain -l flags, not Requires.private: the
+# headers need none of theirs, and pkg-config would refuse --cflags on a
+# machine without their .pc files (only their runtime libraries installed).
+list(TRANSFORM AMBLER_LIB_LINK_NAMES PREPEND "-l" OUTPUT_VARIABLE AMBLER_PC_LIBS_PRIVATE)
+list(JOIN AMBLER_PC_LIBS_PRIVATE " " AMBLER_PC_LIBS_PRIVATE)
 configure_file(cmake/ambler.pc.in ${CMAKE_BINARY_DIR}/ambler.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/ambler.pc DESTINATION ${AMBLER_PC_DIR})
 

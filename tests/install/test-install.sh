@@ -65,7 +65,10 @@ run_walk() {
 
 case $mode in
 pkg-config)
-	export PKG_CONFIG_PATH="$libdir/pkgconfig"
+	# only ambler.pc in sight: it must not need the .pc files of its
+	# dependencies, which a machine with only their runtime libraries lacks
+	export PKG_CONFIG_LIBDIR="$libdir/pkgconfig"
+	unset PKG_CONFIG_PATH || true
 	cflags=$(pkg-config --cflags ambler) || fail "pkg-config --cflags ambler failed"
 	libs=$(pkg-config --libs ambler) || fail "pkg-config --libs ambler failed"
 	version=$(pkg-config --modversion ambler)
