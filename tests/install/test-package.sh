@@ -56,8 +56,12 @@ else
 fi
 ! grep -q '/usr/local' "$tmp/files" || fail "the package installs under /usr/local"
 
-# Depends: one package per library loaded, nothing more.
 dpkg-deb -x "$deb" "$tmp/root"
+version=$(dpkg-deb -f "$deb" Version)
+[ "$("$tmp/root/usr/bin/ambler" --version)" = "ambler $version" ] ||
+	fail "the packaged ambler --version does not say ambler $version"
+
+# Depends: one package per library loaded, nothing more.
 depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
 printf '%s\n' "$depends" | tr ',' '\n' | sed 's/^ *//; s/[ (].*//' | sort -u >"$tmp/depends"
