@@ -25,11 +25,9 @@ chain, which speaks the same bytes.
 
 # OPTIONS
 
-Every command takes these:
-
 *-h*, *--help*
-	Describe the command and its options (*ambler help* _COMMAND_ says the
-	same); *ambler --help* lists the commands.
+	With a command: describe it and its options (*ambler help* _COMMAND_
+	says the same). Alone: list the commands. Every command takes it.
 
 *--version*
 	Print the version (*ambler --version*).
