@@ -102,7 +102,8 @@ endif()
 file(GLOB AMBLER_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.c)
 list(FILTER AMBLER_TOOL_SOURCES EXCLUDE REGEX "/gen-motions\\.c$")
 add_executable(ambler ${AMBLER_TOOL_SOURCES})
-target_include_directories(ambler PRIVATE tools src)
+# tools see only the public headers (include/) and their own
+target_include_directories(ambler PRIVATE tools)
 target_link_libraries(ambler PRIVATE ambler_hw ambler_core)
 install(TARGETS ambler RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ambler DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -111,7 +112,6 @@ install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ambler)
 # Generator of the shipped motion library (data/motions), from cited facts.
 if(EXISTS ${CMAKE_SOURCE_DIR}/tools/gen-motions.c)
   add_executable(gen-motions tools/gen-motions.c)
-  target_include_directories(gen-motions PRIVATE src)
   target_link_libraries(gen-motions PRIVATE ambler_core)
 endif()
 

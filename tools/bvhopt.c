@@ -42,7 +42,7 @@ static int parse_range(const char *s, int frames, long *a, long *b)
 	if (!colon)
 		return -1;
 	*colon = '\0';
-	if (cli_parse_long(buf, a) < 0 || cli_parse_long(colon + 1, b) < 0)
+	if (amb_parse_long(buf, a) < 0 || amb_parse_long(colon + 1, b) < 0)
 		return -1;
 	return 0;
 }

@@ -1,11 +1,14 @@
 /* SPDX-License-Identifier: MIT */
 #include "cli.h"
 
+#include "ambler/bus.h"
 #include "ambler/motion.h"
 #include "ambler/options.h"
+#include "ambler/proto.h"
 #include "ambler/thesis.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -56,39 +59,6 @@ int cli_bad_option(void)
 const char *cli_port_strerror(int err)
 {
 	return err == ENOTTY ? "not a serial port or terminal" : amb_strerror(err);
-}
-
-int cli_parse_double(const char *s, double *out)
-{
-	char *end;
-	double v;
-	if (!s || !*s)
-		return -1;
-	errno = 0;
-	v = strtod(s, &end);
-	if (errno || *end || !isfinite(v))
-		return -1;
-	*out = v;
-	return 0;
-}
-
-int cli_parse_long(const char *s, long *out)
-{
-	char *end;
-	long v;
-	if (!s || !*s)
-		return -1;
-	errno = 0;
-	/* decimal, or hexadecimal with 0x; never octal: "010" is ten */
-	{
-		const char *digits = s + strspn(s, " \t");
-		digits += *digits == '-' || *digits == '+';
-		v = strtol(s, &end, digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X') ? 16 : 10);
-	}
-	if (errno || *end)
-		return -1;
-	*out = v;
-	return 0;
 }
 
 const char *cli_data_path(const char *item)
@@ -169,4 +139,109 @@ int cli_save_example(const struct amb_example *ex, const char *input, const char
 		return CLI_EXIT_IO;
 	}
 	return CLI_EXIT_OK;
+}
+
+int cli_operands(int argc, char **argv, int n, const char *what)
+{
+	int given = argc - optind;
+	if (given == n)
+		return 0;
+	if (given > n)
+		return n ? cli_usage_error("unexpected argument '%s' (one %s only)", argv[optind + n], what)
+			 : cli_usage_error("unexpected argument '%s'", argv[optind]);
+	return cli_usage_error("missing %s", what);
+}
+
+int cli_parse_baud(const char *arg, long *baud)
+{
+	long v;
+	if (amb_parse_long(arg, &v) < 0 || amb_baud_check(v) < 0)
+		return cli_usage_error("--baud: '%s' is not a baud rate in %d..%d bps", arg, AMB_BAUD_MIN,
+				       AMB_BAUD_MAX);
+	*baud = v;
+	return 0;
+}
+
+/* "A" or "A-B" of an id list, each a whole number in 0..max_id. */
+static int id_span(const char *opt, const char *list, char *word, int max_id, long *lo, long *hi)
+{
+	char *dash = strchr(word + (word[0] == '-'), '-');
+	if (dash)
+		*dash = '\0';
+	if (amb_parse_long(word, lo) < 0 || (dash && amb_parse_long(dash + 1, hi) < 0)) {
+		cli_usage_error("%s '%s': '%s%s%s' is not an id or a range such as 1-12", opt, list, word,
+				dash ? "-" : "", dash ? dash + 1 : "");
+		return -1;
+	}
+	if (!dash)
+		*hi = *lo;
+	if (*lo < 0 || *hi > max_id) {
+		cli_usage_error("%s '%s': id %ld is outside 0..%d", opt, list, *lo < 0 ? *lo : *hi, max_id);
+		return -1;
+	}
+	if (*lo > *hi) {
+		cli_usage_error("%s '%s': range %ld-%ld runs backwards", opt, list, *lo, *hi);
+		return -1;
+	}
+	return 0;
+}
+
+int cli_parse_ids(const char *opt, const char *list, int max_id, int *ids)
+{
+	char buf[1024], *save = NULL;
+	unsigned char seen[CLI_IDS_MAX] = {0};
+	int n = 0;
+	if (!*list || strlen(list) >= sizeof buf || list[strlen(list) - 1] == ',' || list[0] == ',' ||
+	    strstr(list, ",,"))
+		return cli_usage_error("%s '%s': expected ids such as 1-12 or 1,3,5-8", opt, list), -1;
+	snprintf(buf, sizeof buf, "%s", list);
+	for (char *w = strtok_r(buf, ",", &save); w; w = strtok_r(NULL, ",", &save)) {
+		long lo, hi;
+		if (id_span(opt, list, w, max_id < CLI_IDS_MAX ? max_id : CLI_IDS_MAX - 1, &lo, &hi) < 0)
+			return -1;
+		for (long id = lo; id <= hi; id++) {
+			/* a servo given twice is a typo, not two servos */
+			if (seen[id])
+				return cli_usage_error("%s '%s': id %ld is given twice", opt, list, id), -1;
+			seen[id] = 1;
+			ids[n++] = (int)id;
+		}
+	}
+	return n;
+}
+
+int cli_parse_id_range(const char *opt, const char *arg, int max_id, int *first, int *last)
+{
+	char buf[64];
+	long lo, hi;
+	if (strlen(arg) >= sizeof buf || strchr(arg, ','))
+		return cli_usage_error("%s '%s': expected one range such as 1-20", opt, arg);
+	snprintf(buf, sizeof buf, "%s", arg);
+	if (id_span(opt, arg, buf, max_id, &lo, &hi) < 0)
+		return CLI_EXIT_USAGE;
+	*first = (int)lo;
+	*last = (int)hi;
+	return 0;
+}
+
+const char *cli_protocol_names(void)
+{
+	static char names[128];
+	const struct amb_proto *p;
+	size_t n = 0;
+	names[0] = '\0';
+	for (size_t i = 0; (p = amb_proto_at(i)) && n < sizeof names; i++)
+		n += (size_t)snprintf(names + n, sizeof names - n, "%s%s", i ? ", " : "", p->name);
+	return names;
+}
+
+const char *cli_model_names(void)
+{
+	static char names[256];
+	const struct amb_model *m;
+	size_t n = 0;
+	names[0] = '\0';
+	for (size_t i = 0; (m = amb_model_at(i)) && n < sizeof names; i++)
+		n += (size_t)snprintf(names + n, sizeof names - n, "%s%s", i ? ", " : "", m->key);
+	return names;
 }

@@ -4,6 +4,7 @@
 #define AMBLER_CLI_H
 
 #include "ambler/common.h"
+#include "ambler/text.h" /* numbers: amb_parse_double, amb_parse_long */
 
 #include <stdio.h>
 
@@ -15,6 +16,19 @@ enum {
 	CLI_EXIT_DATA = 3,  /* a file could not be read or is malformed */
 	CLI_EXIT_IO = 4,    /* a device, port or bus failed, or an output could not be written */
 };
+
+/* One bound per kind of value, whichever command takes it. */
+/* Times on the gait's clock (angles --from/--to, analyze --at, --change T,
+ * --ramp): eleven days; far beyond, the integrated phase loses precision. */
+#define CLI_MAX_GAIT_TIME_S 1e6
+/* Length of a run or of a served chain (run --duration, sim --duration): a
+ * year; a recording grows with the run. */
+#define CLI_MAX_RUN_S 3.2e7
+/* Control rate (run --rate, check --rate), Hz. */
+#define CLI_RATE_MIN_HZ 1
+#define CLI_RATE_MAX_HZ 2000
+/* Rows a command prints or plots at most (angles). */
+#define CLI_MAX_ROWS 10000000
 
 /* One subcommand: tools/cmd-<name>.c defines cmd_<name>(). */
 struct cli_command {
@@ -37,14 +51,31 @@ int cli_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
  * cli_prog): "try 'ambler angles --help'". Returns CLI_EXIT_USAGE. */
 int cli_bad_option(void);
 
+/* After getopt_long: exactly n operands (0 or 1) are left, named what in
+ * messages ("PUPPET"). Returns 0, or CLI_EXIT_USAGE after the message
+ * ("missing PUPPET", "unexpected argument 'x' (one PUPPET only)"). */
+int cli_operands(int argc, char **argv, int n, const char *what);
+
+/* --baud B under the bus's rule (amb_baud_check). Returns 0, or CLI_EXIT_USAGE
+ * after the message. */
+int cli_parse_baud(const char *arg, long *baud);
+
+/* Ids a protocol can address, at most. */
+#define CLI_IDS_MAX 256
+/* An id list "1-12" or "1,3,5-8" of option opt into ids[CLI_IDS_MAX]: every id
+ * in 0..max_id and given once. Returns the count, or -1 after the usage error. */
+int cli_parse_ids(const char *opt, const char *list, int max_id, int *ids);
+/* One range "A-B" (or one id "A") in 0..max_id. Returns 0, or CLI_EXIT_USAGE
+ * after the message. */
+int cli_parse_id_range(const char *opt, const char *arg, int max_id, int *first, int *last);
+
+/* "dxl2, dxl1, scs, sts" and "xl430, xm430, ...": what the tables hold, for messages. */
+const char *cli_protocol_names(void);
+const char *cli_model_names(void);
+
 /* Why a port failed to open, in a user's words ("not a serial port or
  * terminal" for ENOTTY). */
 const char *cli_port_strerror(int err);
-
-/* Strict number parsing: whole string, finite; integers are decimal (or 0x hex,
- * never octal). Return 0 or -1. */
-int cli_parse_double(const char *s, double *out);
-int cli_parse_long(const char *s, long *out);
 
 /* A --trait list "light,young" or "AXIS=LABEL:low|high,..." into traits[];
  * returns 0, or -1 after reporting the usage error. */

@@ -99,15 +99,15 @@ int cmd_analyze(int argc, char **argv)
 			shape_arg = optarg;
 			break;
 		case 'a':
-			if (cli_parse_double(optarg, &at) < 0 || at < 0 || at > 1e6)
+			if (amb_parse_double(optarg, &at) < 0 || at < 0 || at > CLI_MAX_GAIT_TIME_S)
 				return cli_usage_error("--at: expected seconds in 0 .. 1e6");
 			break;
 		case 'n':
-			if (cli_parse_long(optarg, &samples) < 0 || samples < 16 || samples > 20000)
+			if (amb_parse_long(optarg, &samples) < 0 || samples < 16 || samples > 20000)
 				return cli_usage_error("--samples: expected 16 .. 20000");
 			break;
 		case 'c':
-			if (cli_parse_double(optarg, &tol) < 0 || !(tol > 0) || tol > 1)
+			if (amb_parse_double(optarg, &tol) < 0 || !(tol > 0) || tol > 1)
 				return cli_usage_error("--contact-tol: expected metres in (0, 1]");
 			break;
 		case 'p':
@@ -120,8 +120,8 @@ int cmd_analyze(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (cli_operands(argc, argv, 0, NULL))
+		return CLI_EXIT_USAGE;
 	rc = shapeopt_load(shape_arg, &shape);
 	if (rc)
 		return rc;

@@ -11,9 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Eleven days: longer is a typo, and far beyond it the integrated phase loses precision. */
-#define MAX_TIME_S 1e6
-
 static void help(void)
 {
 	printf("usage: ambler angles [OPTIONS]\n\n"
@@ -21,7 +18,7 @@ static void help(void)
 	       "(lf.shoulder .. lh.fetlock, then rf.* and rh.*), relative to the neutral pose.\n\n"
 	       "  --from T          first time, seconds (default 0; at most 1e6)\n"
 	       "  --to T            last time, seconds (default 2; at most 1e6)\n"
-	       "  --step DT         time step, seconds (default 0.01)\n"
+	       "  --step DT         time step, seconds (default 0.01; at most 10^7 rows)\n"
 	       "  --format csv|table\n"
 	       "  --plot FILE.svg   also draw the joint curves as an SVG chart\n"
 	       "  -h, --help\n\n" GAITOPTS_HELP);
@@ -38,7 +35,7 @@ int cmd_angles(int argc, char **argv)
 	struct gait_opts g;
 	double from = 0.0, to = 2.0, step = 0.01, pose[AMB_JOINTS];
 	int table = 0, opt, rc;
-	const char *plot = NULL;
+	const char *plot = NULL, *step_arg = "0.01";
 	double *curve = NULL; /* [rows][1 + AMB_JOINTS] for the plot */
 	long rows;
 
@@ -52,16 +49,17 @@ int cmd_angles(int argc, char **argv)
 			continue;
 		switch (opt) {
 		case 'f':
-			if (cli_parse_double(optarg, &from) < 0 || from < 0 || from > MAX_TIME_S)
+			if (amb_parse_double(optarg, &from) < 0 || from < 0 || from > CLI_MAX_GAIT_TIME_S)
 				return cli_usage_error("--from: expected seconds in 0 .. 1e6");
 			break;
 		case 't':
-			if (cli_parse_double(optarg, &to) < 0 || to < 0 || to > MAX_TIME_S)
+			if (amb_parse_double(optarg, &to) < 0 || to < 0 || to > CLI_MAX_GAIT_TIME_S)
 				return cli_usage_error("--to: expected seconds in 0 .. 1e6");
 			break;
 		case 's':
-			if (cli_parse_double(optarg, &step) < 0 || !(step > 0))
+			if (amb_parse_double(optarg, &step) < 0 || !(step > 0))
 				return cli_usage_error("--step: expected seconds > 0");
+			step_arg = optarg;
 			break;
 		case 'F':
 			if (!strcmp(optarg, "table"))
@@ -79,13 +77,18 @@ int cmd_angles(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (cli_operands(argc, argv, 0, NULL))
+		return CLI_EXIT_USAGE;
 	if (to < from)
 		return cli_usage_error("--to must not be before --from");
-	rows = (long)floor((to - from) / step + 1e-9) + 1;
-	if (rows > 10000000)
-		return cli_usage_error("more than 10^7 rows; use a larger --step");
+	/* counted as a double: a tiny step must not overflow the row count */
+	{
+		double n = floor((to - from) / step + 1e-9) + 1;
+		if (!(n <= CLI_MAX_ROWS))
+			return cli_usage_error("--step %s: %.3g rows from %g to %g s, more than 10^7; "
+					       "use a larger --step", step_arg, n, from, to);
+		rows = (long)n;
+	}
 	rc = gaitopts_build(&g);
 	if (rc) {
 		gaitopts_free(&g);

@@ -89,8 +89,8 @@ int cmd_bench(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (cli_operands(argc, argv, 0, NULL))
+		return CLI_EXIT_USAGE;
 	for (size_t i = 0; i < sizeof sections / sizeof sections[0]; i++) {
 		if (only && strcmp(only, sections[i].name))
 			continue;

@@ -7,7 +7,7 @@
 #include "commands.h"
 #include "runsetup.h"
 
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -40,7 +40,7 @@ static int parse_angles(const char *arg, double *out, int max)
 	int n = 0;
 	snprintf(buf, sizeof buf, "%s", arg);
 	for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-		if (n == max || cli_parse_double(tok, &out[n]) < 0)
+		if (n == max || amb_parse_double(tok, &out[n]) < 0)
 			return -1;
 		n++;
 	}
@@ -150,7 +150,7 @@ int cmd_calibrate(int argc, char **argv)
 			break;
 		case 'S': {
 			long v;
-			if (cli_parse_long(optarg, &v) < 0 || v < -4096 || v > 4096)
+			if (amb_parse_long(optarg, &v) < 0 || v < -4096 || v > 4096)
 				return cli_usage_error("--sim-offset: expected ticks");
 			sim_offset = (int)v;
 			break;
@@ -162,8 +162,8 @@ int cmd_calibrate(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error(optind < argc ? "one PUPPET only" : "missing PUPPET");
+	if (cli_operands(argc, argv, 1, "PUPPET"))
+		return CLI_EXIT_USAGE;
 	if (!label)
 		return cli_usage_error("--joint LABEL is required");
 	path = argv[optind];

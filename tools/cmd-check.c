@@ -28,13 +28,13 @@ static void help(void)
 	       "  --tolerance TICKS     allowed goal deviation from the reference (default 2)\n"
 	       "  --tracking TICKS      allowed tracking error after the response delay (80)\n"
 	       "  --timing FRACTION     allowed p99 period error, fraction of the period (0.25)\n"
-	       "  --rate HZ             control rate (default: from the recording's events)\n"
+	       "  --rate HZ             control rate, 1..2000 (default: from the recording's events)\n"
 	       "  --allow-faults        recorded servo faults do not fail the check\n"
 	       "  --no-events           judge a recording that has no events file (faults,\n"
 	       "                        clamps and changes then go unjudged)\n"
 	       "  --json                print the report as JSON\n"
 	       "  --plot FILE.svg       draw commanded (solid) and present (dashed) positions\n"
-	       "  --plot-servos A,B,..  servos to draw (default: the first four)\n"
+	       "  --plot-servos A,B,..  servos to draw, at most 8 (default: the first four)\n"
 	       "  -h, --help\n");
 }
 
@@ -156,8 +156,47 @@ static void print_text(const char *path, const struct amb_check_report *r, int h
 	printf("%s\n", r->all_pass ? "check passed" : "check FAILED");
 }
 
-/* Goal and present of the chosen servos over time; one colour per servo. */
-static int draw(const struct amb_recording *rec, const char *path, const char *which)
+#define PLOT_SERVOS_MAX 8
+
+/* The recording's columns of --plot-servos A,B,.. (default: the first four).
+ * Returns how many, or -1 after the usage error naming the servo. */
+static int plot_columns(const struct amb_recording *rec, const char *which, int *cols)
+{
+	char buf[512], *tok, *save = NULL;
+	int n = 0;
+	if (!which) {
+		for (n = 0; n < 4 && n < rec->n_servos; n++)
+			cols[n] = n;
+		return n;
+	}
+	snprintf(buf, sizeof buf, "%s", which);
+	for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+		if (n == PLOT_SERVOS_MAX) {
+			cli_usage_error("--plot-servos: at most %d servos", PLOT_SERVOS_MAX);
+			return -1;
+		}
+		cols[n] = amb_recording_column(rec, tok);
+		if (cols[n] < 0) {
+			char names[1024] = "";
+			size_t len = 0;
+			for (int i = 0; i < rec->n_servos && len < sizeof names; i++)
+				len += (size_t)snprintf(names + len, sizeof names - len, "%s%s",
+							i ? ", " : "", rec->label[i]);
+			cli_usage_error("--plot-servos: no servo '%s' in the recording (its servos: %s)",
+					tok, names);
+			return -1;
+		}
+		n++;
+	}
+	if (!n) {
+		cli_usage_error("--plot-servos: expected servo names A,B,..");
+		return -1;
+	}
+	return n;
+}
+
+/* Goal and present of the servos in cols over time; one colour per servo. */
+static int draw(const struct amb_recording *rec, const char *path, const int *cols, int n)
 {
 	static const char *const colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
 					      "#ff7f0e", "#17becf", "#8c564b", "#e377c2"};
@@ -165,27 +204,11 @@ static int draw(const struct amb_recording *rec, const char *path, const char *w
 	    svgplot_new("Commanded and present positions", "time", "s", "position", "ticks");
 	double *g = malloc((size_t)(rec->n_rows ? rec->n_rows : 1) * sizeof *g);
 	double *q = malloc((size_t)(rec->n_rows ? rec->n_rows : 1) * sizeof *q);
-	int cols[8], n = 0, rc = -1;
+	int rc = -1;
 	char name[AMB_LABEL_MAX + 16];
 	if (!p || !g || !q) {
 		cli_error("out of memory");
 		goto out;
-	}
-	if (which) {
-		char buf[512], *tok, *save = NULL;
-		snprintf(buf, sizeof buf, "%s", which);
-		for (tok = strtok_r(buf, ",", &save); tok && n < 8;
-		     tok = strtok_r(NULL, ",", &save)) {
-			cols[n] = amb_recording_column(rec, tok);
-			if (cols[n] < 0) {
-				cli_error("--plot-servos: no servo '%s' in the recording", tok);
-				goto out;
-			}
-			n++;
-		}
-	} else {
-		for (n = 0; n < 4 && n < rec->n_servos; n++)
-			cols[n] = n;
 	}
 	for (int k = 0; k < n; k++) {
 		int c = cols[k], sg, sp;
@@ -238,7 +261,7 @@ int cmd_check(int argc, char **argv)
 	struct amb_puppet *p;
 	struct amb_check_report *r;
 	struct amb_diag d = {0};
-	int opt, json = 0, no_events = 0, rc;
+	int opt, json = 0, no_events = 0, rc, plot_cols[PLOT_SERVOS_MAX], n_plot = 0;
 
 	amb_check_defaults(&o);
 	optind = 1;
@@ -257,22 +280,23 @@ int cmd_check(int argc, char **argv)
 			against = optarg;
 			break;
 		case 't':
-			if (cli_parse_double(optarg, &o.tolerance_ticks) < 0 ||
+			if (amb_parse_double(optarg, &o.tolerance_ticks) < 0 ||
 			    o.tolerance_ticks < 0)
 				return cli_usage_error("--tolerance: expected ticks >= 0");
 			break;
 		case 'T':
-			if (cli_parse_double(optarg, &o.tracking_ticks) < 0 || o.tracking_ticks < 0)
+			if (amb_parse_double(optarg, &o.tracking_ticks) < 0 || o.tracking_ticks < 0)
 				return cli_usage_error("--tracking: expected ticks >= 0");
 			break;
 		case 'm':
-			if (cli_parse_double(optarg, &o.timing_fraction) < 0 ||
+			if (amb_parse_double(optarg, &o.timing_fraction) < 0 ||
 			    !(o.timing_fraction > 0))
 				return cli_usage_error("--timing: expected a fraction > 0");
 			break;
 		case 'r':
-			if (cli_parse_double(optarg, &o.rate_hz) < 0 || !(o.rate_hz > 0))
-				return cli_usage_error("--rate: expected Hz > 0");
+			if (amb_parse_double(optarg, &o.rate_hz) < 0 ||
+			    !(o.rate_hz >= CLI_RATE_MIN_HZ && o.rate_hz <= CLI_RATE_MAX_HZ))
+				return cli_usage_error("--rate: expected 1..2000 Hz");
 			break;
 		case 'f':
 			o.allow_faults = 1;
@@ -293,10 +317,12 @@ int cmd_check(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error(optind < argc ? "one RECORDING only" : "missing RECORDING");
+	if (cli_operands(argc, argv, 1, "RECORDING"))
+		return CLI_EXIT_USAGE;
 	if (!puppet_path)
 		return cli_usage_error("--puppet PUPPET is required");
+	if (plot_servos && !plot)
+		return cli_usage_error("--plot-servos goes with --plot FILE.svg");
 	path = argv[optind];
 	p = malloc(sizeof *p);
 	r = malloc(sizeof *r);
@@ -313,6 +339,11 @@ int cmd_check(int argc, char **argv)
 	}
 	if (amb_recording_load(&rec, path, events, &d) < 0) {
 		cli_diag(&d);
+		goto out_free;
+	}
+	if (plot && (n_plot = plot_columns(&rec, plot_servos, plot_cols)) < 0) {
+		amb_recording_release(&rec);
+		rc = CLI_EXIT_USAGE;
 		goto out_free;
 	}
 	if (against && amb_recording_load(&ref, against, NULL, &d) < 0) {
@@ -343,7 +374,7 @@ int cmd_check(int argc, char **argv)
 		else
 			print_text(path, r, against != NULL, &rec);
 		rc = r->all_pass ? CLI_EXIT_OK : CLI_EXIT_FAIL;
-		if (plot && draw(&rec, plot, plot_servos) < 0)
+		if (plot && draw(&rec, plot, plot_cols, n_plot) < 0)
 			rc = CLI_EXIT_IO;
 	}
 out_release:

@@ -6,7 +6,7 @@
 
 #include "ambler/fit.h"
 #include "ambler/thesis.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -243,24 +243,24 @@ int cmd_fit(int argc, char **argv)
 				return CLI_EXIT_USAGE;
 			break;
 		case 'k':
-			if (cli_parse_long(optarg, &harmonics) < 0 || harmonics < 1 || harmonics > AMB_MAX_HARMONICS)
+			if (amb_parse_long(optarg, &harmonics) < 0 || harmonics < 1 || harmonics > AMB_MAX_HARMONICS)
 				return cli_usage_error("--harmonics: expected 1..%d", AMB_MAX_HARMONICS);
 			break;
 		case 'c':
-			if (cli_parse_double(optarg, &cycles) < 0 || !(cycles > 0))
+			if (amb_parse_double(optarg, &cycles) < 0 || !(cycles > 0))
 				return cli_usage_error("--cycles: expected a positive number");
 			have_cycles = 1;
 			break;
 		case 'p':
-			if (cli_parse_double(optarg, &period) < 0 || !(period > 0))
+			if (amb_parse_double(optarg, &period) < 0 || !(period > 0))
 				return cli_usage_error("--period: expected seconds > 0");
 			break;
 		case 'r':
-			if (cli_parse_double(optarg, &right_offset) < 0 || right_offset < 0 || right_offset >= 1)
+			if (amb_parse_double(optarg, &right_offset) < 0 || right_offset < 0 || right_offset >= 1)
 				return cli_usage_error("--right-offset: expected a phase in [0,1)");
 			break;
 		case 'm':
-			if (cli_parse_double(optarg, &max_rms) < 0 || !(max_rms > 0))
+			if (amb_parse_double(optarg, &max_rms) < 0 || !(max_rms > 0))
 				return cli_usage_error("--max-rms: expected degrees > 0");
 			break;
 		case 'F':
@@ -285,8 +285,10 @@ int cmd_fit(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind + (bvh ? 0 : 1) != argc)
-		return cli_usage_error(bvh ? "no SAMPLES.csv with --bvh" : "expected one SAMPLES.csv");
+	if (bvh && optind < argc)
+		return cli_usage_error("no SAMPLES.csv with --bvh");
+	if (!bvh && cli_operands(argc, argv, 1, "SAMPLES.csv"))
+		return CLI_EXIT_USAGE;
 	if (have_cycles && period > 0)
 		return cli_usage_error("give --cycles or --period, not both");
 	if ((frames || map) && !bvh)

@@ -4,7 +4,7 @@
 #include "commands.h"
 
 #include "ambler/thesis.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -57,11 +57,11 @@ int cmd_import_thesis(int argc, char **argv)
 				return CLI_EXIT_USAGE;
 			break;
 		case 'n':
-			if (cli_parse_double(optarg, &o.npts) < 0 || !(o.npts > 0))
+			if (amb_parse_double(optarg, &o.npts) < 0 || !(o.npts > 0))
 				return cli_usage_error("--npts: expected a positive number");
 			break;
 		case 'b':
-			if (cli_parse_double(optarg, &o.shoulder_blade_offset_deg) < 0)
+			if (amb_parse_double(optarg, &o.shoulder_blade_offset_deg) < 0)
 				return cli_usage_error("--shoulder-blade-offset: expected degrees");
 			break;
 		case 'o':
@@ -74,8 +74,8 @@ int cmd_import_thesis(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error("expected one thesis motion FILE");
+	if (cli_operands(argc, argv, 1, "thesis motion FILE"))
+		return CLI_EXIT_USAGE;
 	if (o.gait < 0 || !out)
 		return cli_usage_error("--gait and -o are required");
 	text = amb_read_file(argv[optind], &len);

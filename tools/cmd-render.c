@@ -7,7 +7,7 @@
 #include "strbuf.h"
 
 #include "ambler/kinematics.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <math.h>
@@ -360,17 +360,17 @@ int cmd_render(int argc, char **argv)
 			shape_arg = optarg;
 			break;
 		case 'd':
-			if (cli_parse_double(optarg, &r.duration_s) < 0 || !(r.duration_s > 0) ||
+			if (amb_parse_double(optarg, &r.duration_s) < 0 || !(r.duration_s > 0) ||
 			    r.duration_s > 600)
 				return cli_usage_error("--duration: expected seconds in (0, 600]");
 			have_duration = 1;
 			break;
 		case 'r':
-			if (cli_parse_double(optarg, &r.fps) < 0 || r.fps < 1 || r.fps > 120)
+			if (amb_parse_double(optarg, &r.fps) < 0 || r.fps < 1 || r.fps > 120)
 				return cli_usage_error("--fps: expected 1 .. 120");
 			break;
 		case 'N':
-			if (cli_parse_double(optarg, &strides) < 0 || !(strides > 0) ||
+			if (amb_parse_double(optarg, &strides) < 0 || !(strides > 0) ||
 			    strides > 1000)
 				return cli_usage_error("--strides: expected a number in (0, 1000]");
 			break;
@@ -397,7 +397,7 @@ int cmd_render(int argc, char **argv)
 			r.trails = 1;
 			break;
 		case 'w':
-			if (cli_parse_long(optarg, &width) < 0 || width < 100 || width > 10000)
+			if (amb_parse_long(optarg, &width) < 0 || width < 100 || width > 10000)
 				return cli_usage_error("--width: expected 100 .. 10000 pixels");
 			break;
 		case 'o':
@@ -413,8 +413,8 @@ int cmd_render(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (cli_operands(argc, argv, 0, NULL))
+		return CLI_EXIT_USAGE;
 	if (!out == !frames)
 		return cli_usage_error("give exactly one of -o FILE.svg and --frames DIR");
 	if (have_duration && strides > 0)

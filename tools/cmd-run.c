@@ -227,7 +227,7 @@ static void live_gait(struct run *r, int gait, double t)
 		if (!strcmp(pr->key[i], "gait"))
 			v = amb_gait_from_name(pr->value[i]) >= 0 ? amb_gait_from_name(pr->value[i])
 								  : atof(pr->value[i]);
-		else if (cli_parse_double(pr->value[i], &v) < 0)
+		else if (amb_parse_double(pr->value[i], &v) < 0)
 			continue;
 		live_change(r, pr->key[i], v, 1, t);
 	}
@@ -431,17 +431,17 @@ int cmd_run(int argc, char **argv)
 			break;
 		case 'd':
 			/* at most a year: a recording grows with the run */
-			if (cli_parse_double(optarg, &duration) < 0 || duration < 0 || duration > 3.2e7)
+			if (amb_parse_double(optarg, &duration) < 0 || duration < 0 || duration > CLI_MAX_RUN_S)
 				return cli_usage_error("--duration: expected seconds in 0..3.2e7 (a year; 0: until stopped)");
 			break;
 		case 'R':
-			if (cli_parse_double(optarg, &ro.rate_hz) < 0 ||
-			    !(ro.rate_hz >= 1 && ro.rate_hz <= 2000))
+			if (amb_parse_double(optarg, &ro.rate_hz) < 0 ||
+			    !(ro.rate_hz >= CLI_RATE_MIN_HZ && ro.rate_hz <= CLI_RATE_MAX_HZ))
 				return cli_usage_error("--rate: expected 1..2000 Hz");
 			break;
 		case 'n': {
 			long n;
-			if (cli_parse_long(optarg, &n) < 0 || n < 1 || n > 1000)
+			if (amb_parse_long(optarg, &n) < 0 || n < 1 || n > 1000)
 				return cli_usage_error("--read-every: expected 1..1000");
 			ro.read_every = (int)n;
 			break;
@@ -467,7 +467,7 @@ int cmd_run(int argc, char **argv)
 			break;
 		case 'p': {
 			long n;
-			if (cli_parse_long(optarg, &n) < 0 || n < 0 || n > 99)
+			if (amb_parse_long(optarg, &n) < 0 || n < 0 || n > 99)
 				return cli_usage_error("--priority: expected 0..99");
 			priority = (int)n;
 			break;
@@ -479,8 +479,8 @@ int cmd_run(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error(optind < argc ? "one PUPPET only" : "missing PUPPET");
+	if (cli_operands(argc, argv, 1, "PUPPET"))
+		return CLI_EXIT_USAGE;
 	ro.puppet_path = argv[optind];
 
 	if (run_load_puppet(&r.rs, ro.puppet_path) < 0)

@@ -19,34 +19,12 @@ static void help(void)
 	       "PATH is a serial device or the pseudo-terminal of 'ambler sim'.\n\n"
 	       "  --port PATH       device to open\n"
 	       "  --protocol P      dxl2, dxl1, scs or sts\n"
-	       "  --baud B          baud rate (default 1000000)\n"
-	       "  --ids A-B         ids to try (default: all the protocol has)\n"
+	       "  --baud B          baud rate, 1200..20000000 (default 1000000)\n"
+	       "  --ids A-B         ids to try, within the protocol's (default: all of them)\n"
 	       "  --transport T     pty or serial (default: pty for /dev/pts/*, else serial\n"
 	       "                    when built with libserialport)\n"
 	       "  --margin-us US    added to every reply timeout (default: the transport's)\n"
 	       "  -h, --help\n");
-}
-
-static int parse_range(const char *s, int *first, int *last)
-{
-	char *end;
-	long a, b;
-	errno = 0;
-	a = strtol(s, &end, 10);
-	if (end == s || errno)
-		return -1;
-	b = a;
-	if (*end == '-') {
-		const char *t = end + 1;
-		b = strtol(t, &end, 10);
-		if (end == t || errno)
-			return -1;
-	}
-	if (*end || a < 0 || b > 253 || a > b)
-		return -1;
-	*first = (int)a;
-	*last = (int)b;
-	return 0;
 }
 
 int cmd_scan(int argc, char **argv)
@@ -65,8 +43,8 @@ int cmd_scan(int argc, char **argv)
 	struct amb_bus_found found[254];
 	const struct amb_proto *p;
 	struct amb_bus *bus;
-	const char *port = NULL, *protocol = NULL, *transport = NULL;
-	int first = 0, last = 253, opt, n;
+	const char *port = NULL, *protocol = NULL, *transport = NULL, *ids = NULL;
+	int first = 0, last, opt, n;
 	long baud = 1000000, margin = -1;
 
 	optind = 1;
@@ -79,20 +57,18 @@ int cmd_scan(int argc, char **argv)
 			protocol = optarg;
 			break;
 		case 'b':
-			if (cli_parse_long(optarg, &baud) || baud <= 0 || baud > 10000000)
-				return cli_usage_error("--baud: '%s' is not a baud rate", optarg);
+			if (cli_parse_baud(optarg, &baud))
+				return CLI_EXIT_USAGE;
 			break;
 		case 'i':
-			if (parse_range(optarg, &first, &last))
-				return cli_usage_error("--ids: '%s' is not a range such as 1-20",
-						       optarg);
+			ids = optarg;
 			break;
 		case 't':
 			transport = optarg;
 			break;
 		case 'm':
-			if (cli_parse_long(optarg, &margin) || margin < 0 || margin > 10000000)
-				return cli_usage_error("--margin-us: '%s' is not a time in us",
+			if (amb_parse_long(optarg, &margin) || margin < 0 || margin > 10000000)
+				return cli_usage_error("--margin-us: '%s' is not microseconds in 0..10000000",
 						       optarg);
 			break;
 		case 'h':
@@ -102,16 +78,20 @@ int cmd_scan(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (cli_operands(argc, argv, 0, NULL))
+		return CLI_EXIT_USAGE;
 	if (!port)
 		return cli_usage_error("--port is required");
 	if (!protocol)
-		return cli_usage_error("--protocol is required (dxl2, dxl1, scs, sts)");
+		return cli_usage_error("--protocol is required (%s)", cli_protocol_names());
 	p = amb_proto_find(protocol);
 	if (!p)
-		return cli_usage_error("--protocol: unknown protocol '%s' (dxl2, dxl1, scs, sts)",
-				       protocol);
+		return cli_usage_error("--protocol: unknown protocol '%s' (%s)", protocol,
+				       cli_protocol_names());
+	/* the ids the protocol can address, as 'ambler sim --ids' takes them */
+	last = p->max_id;
+	if (ids && cli_parse_id_range("--ids", ids, p->max_id, &first, &last))
+		return CLI_EXIT_USAGE;
 	if (!transport)
 		transport = !strncmp(port, "/dev/pts/", 9) || !amb_transport_find("serial")
 				? "pty"
@@ -130,7 +110,7 @@ int cmd_scan(int argc, char **argv)
 		cli_error("%s: %s", port, cli_port_strerror(errno));
 		return CLI_EXIT_IO;
 	}
-	n = amb_bus_scan(bus, first, last > p->max_id ? p->max_id : last, found,
+	n = amb_bus_scan(bus, first, last, found,
 			 sizeof found / sizeof found[0]);
 	if (n < 0) {
 		cli_error("%s: %s", port, amb_strerror(errno));

@@ -144,12 +144,12 @@ static int parse_edit(int argc, char **argv, struct edit_opts *o)
 			o->from = optarg;
 			break;
 		case 'k':
-			if (cli_parse_double(optarg, &o->factor) < 0 || !(o->factor > 0))
+			if (amb_parse_double(optarg, &o->factor) < 0 || !(o->factor > 0))
 				return cli_usage_error("--factor: expected a number > 0");
 			o->have_factor = 1;
 			break;
 		case 's':
-			if (cli_parse_double(optarg, &o->scale) < 0 || !(o->scale > 0))
+			if (amb_parse_double(optarg, &o->scale) < 0 || !(o->scale > 0))
 				return cli_usage_error("--scale: expected metres per unit > 0");
 			break;
 		case 'h':
@@ -159,8 +159,8 @@ static int parse_edit(int argc, char **argv, struct edit_opts *o)
 			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error("%s takes one input file", shape_cmd);
+	if (cli_operands(argc, argv, 1, "input FILE"))
+		return CLI_EXIT_USAGE;
 	o->in = argv[optind];
 	if (!o->out)
 		return cli_usage_error("-o OUT is required");
@@ -262,7 +262,7 @@ static int cmd_import_bvh(int argc, char **argv)
 			map_path = optarg;
 			break;
 		case 'f':
-			if (cli_parse_long(optarg, &frame) < 0 || frame < 0 || frame > 100000000)
+			if (amb_parse_long(optarg, &frame) < 0 || frame < 0 || frame > 100000000)
 				return cli_usage_error("--frame: expected a frame number >= 0");
 			break;
 		case 'n':
@@ -277,8 +277,8 @@ static int cmd_import_bvh(int argc, char **argv)
 			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error("import-bvh takes one BVH file");
+	if (cli_operands(argc, argv, 1, "BVH file"))
+		return CLI_EXIT_USAGE;
 	if (!out)
 		return cli_usage_error("-o OUT is required");
 	rc = bvhopt_map(map_path, &map);

@@ -45,15 +45,15 @@ static void help(void)
 	       "  --protocol P     dxl2, dxl1, scs or sts (default: the model's)\n"
 	       "  --model M        xl430, xm430, ax12, sts3215, scs0009 (default: the\n"
 	       "                   protocol's first; xl430 when neither is given)\n"
-	       "  --ids LIST       servo ids, e.g. 1-12 or 1,3,5-8 (default 1-12)\n"
-	       "  --baud B         baud rate (default 1000000)\n"
+	       "  --ids LIST       servo ids, e.g. 1-12 or 1,3,5-8, each once (default 1-12)\n"
+	       "  --baud B         baud rate, 1200..20000000 (default 1000000)\n"
 	       "  --pace           send and receive at the pace the baud rate allows,\n"
 	       "                   with each servo's return delay\n"
 	       "  --fault SPEC     misbehave on purpose (repeatable), e.g. 3:noreply,\n"
 	       "                   all:bitflip=0.001, 5:overload@2.0s, 7:vanish@1.5s,\n"
 	       "                   2:late=3ms, 4:crc, drop=0.01 (docs/simulator.md)\n"
 	       "  --record FILE    log the traffic as CSV (t_s,dir,bytes)\n"
-	       "  --duration S     stop after S seconds\n"
+	       "  --duration S     stop after S seconds (at most 3.2e7, a year)\n"
 	       "  --seed N         seed of the random faults\n"
 	       "  -h, --help\n");
 }
@@ -110,8 +110,8 @@ static int parse(int argc, char **argv, struct config *c)
 			c->ids = optarg;
 			break;
 		case 'b':
-			if (cli_parse_long(optarg, &c->baud) || c->baud <= 0 || c->baud > 10000000)
-				return cli_usage_error("--baud: '%s' is not a baud rate", optarg);
+			if (cli_parse_baud(optarg, &c->baud))
+				return CLI_EXIT_USAGE;
 			break;
 		case 'P':
 			c->pace = 1;
@@ -125,12 +125,14 @@ static int parse(int argc, char **argv, struct config *c)
 			c->record = optarg;
 			break;
 		case 'd':
-			if (cli_parse_double(optarg, &c->duration_s) || c->duration_s < 0)
-				return cli_usage_error(
-				    "--duration: '%s' is not a duration in seconds", optarg);
+			/* the rule of 'ambler run --duration': at most a year */
+			if (amb_parse_double(optarg, &c->duration_s) || c->duration_s < 0 ||
+			    c->duration_s > CLI_MAX_RUN_S)
+				return cli_usage_error("--duration: '%s' is not seconds in 0..3.2e7 (a year)",
+						       optarg);
 			break;
 		case 's':
-			if (cli_parse_long(optarg, &c->seed))
+			if (amb_parse_long(optarg, &c->seed))
 				return cli_usage_error("--seed: '%s' is not a number", optarg);
 			break;
 		case 'h':
@@ -140,9 +142,7 @@ static int parse(int argc, char **argv, struct config *c)
 			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
-	return 0;
+	return cli_operands(argc, argv, 0, NULL);
 }
 
 /* The servo ids a fault SPEC names ("3:noreply", "1-4:crc") into lo..hi;
@@ -175,40 +175,40 @@ int cmd_sim(int argc, char **argv)
 	struct amb_sim_pty *pty;
 	struct sigaction sa;
 	FILE *rec = NULL;
-	int rc, status = CLI_EXIT_OK, n;
+	int rc, status = CLI_EXIT_OK, n, ids[CLI_IDS_MAX];
 	double t_end;
 
 	rc = parse(argc, argv, &c);
 	if (rc)
 		return rc < 0 ? CLI_EXIT_OK : rc;
 	if (c.protocol && !amb_proto_find(c.protocol))
-		return cli_usage_error("--protocol: unknown protocol '%s' (dxl2, dxl1, scs, sts)",
-				       c.protocol);
+		return cli_usage_error("--protocol: unknown protocol '%s' (%s)", c.protocol,
+				       cli_protocol_names());
 	if (c.model) {
 		m = amb_model_find(c.model);
 		if (!m)
-			return cli_usage_error(
-			    "--model: unknown model '%s' (xl430, xm430, ax12, sts3215, scs0009)",
-			    c.model);
+			return cli_usage_error("--model: unknown model '%s' (%s)", c.model,
+					       cli_model_names());
 		if (c.protocol && strcmp(c.protocol, m->protocol))
 			return cli_usage_error("--model: %s speaks %s, not %s", m->name,
 					       m->protocol, c.protocol);
 	} else {
 		m = default_model(c.protocol ? c.protocol : "dxl2");
 	}
+	n = cli_parse_ids("--ids", c.ids, amb_proto_find(m->protocol)->max_id, ids);
+	if (n < 0)
+		return CLI_EXIT_USAGE;
 	sim = amb_sim_new(m->protocol, (uint32_t)c.baud);
 	if (!sim) {
 		cli_error("cannot make the chain: %s", amb_strerror(errno));
 		return CLI_EXIT_FAIL;
 	}
-	n = amb_sim_add_ids(sim, c.ids, m->key);
-	if (n < 0) {
-		rc = errno;
-		amb_sim_free(sim);
-		return cli_usage_error("--ids: '%s': %s", c.ids,
-				       rc == EINVAL ? "not an id list such as 1-12 (ids 0-253)"
-						    : amb_strerror(rc));
-	}
+	for (int i = 0; i < n; i++)
+		if (amb_sim_add(sim, ids[i], m->key) < 0) {
+			cli_error("servo %d: %s", ids[i], amb_strerror(errno));
+			amb_sim_free(sim);
+			return CLI_EXIT_FAIL;
+		}
 	if (c.seed)
 		amb_sim_seed(sim, (uint64_t)c.seed);
 	for (int i = 0; i < c.nfaults; i++) {

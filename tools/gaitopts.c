@@ -14,11 +14,27 @@ void gaitopts_init(struct gait_opts *g)
 	g->default_ramp_s = AMB_SYNTH_DEFAULT_RAMP_S;
 }
 
+/* A bad gait option: from the command line a usage error (with the --help
+ * hint); from a file (a puppet's preset) the caller names the file. */
+static void opt_error(const struct gait_opts *g, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void opt_error(const struct gait_opts *g, const char *fmt, ...)
+{
+	char msg[512];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(msg, sizeof msg, fmt, ap);
+	va_end(ap);
+	if (g->origin[0])
+		cli_error("%s", msg);
+	else
+		cli_usage_error("%s", msg);
+}
+
 static int add_init(struct gait_opts *g, const char *name, const char *value)
 {
 	struct gait_setting *s;
 	if (strlen(value) >= sizeof g->init[0].value) {
-		cli_error("%s: value '%s' is too long", name, value);
+		opt_error(g, "%s: value '%s' is too long", name, value);
 		return -1;
 	}
 	for (int i = 0; i < g->n_init; i++) /* a repeated option overrides */
@@ -28,7 +44,7 @@ static int add_init(struct gait_opts *g, const char *name, const char *value)
 			return 1;
 		}
 	if (g->n_init == GAITOPTS_MAX) {
-		cli_error("too many gait parameters");
+		opt_error(g, "too many gait parameters");
 		return -1;
 	}
 	s = &g->init[g->n_init++];
@@ -44,18 +60,18 @@ static int add_change(struct gait_opts *g, const char *arg)
 	char buf[128], *colon, *eq, *slash;
 	struct gait_setting *s;
 	if (g->n_change == GAITOPTS_MAX) {
-		cli_error("too many --change options (at most %d)", GAITOPTS_MAX);
+		opt_error(g, "too many --change options (at most %d)", GAITOPTS_MAX);
 		return -1;
 	}
 	if (strlen(arg) >= sizeof buf) {
-		cli_error("--change '%s': too long", arg);
+		opt_error(g, "--change '%s': too long", arg);
 		return -1;
 	}
 	snprintf(buf, sizeof buf, "%s", arg);
 	colon = strchr(buf, ':');
 	eq = colon ? strchr(colon, '=') : NULL;
 	if (!colon || !eq) {
-		cli_error("--change '%s': expected T:NAME=VALUE[/RAMP_S]", arg);
+		opt_error(g, "--change '%s': expected T:NAME=VALUE[/RAMP_S]", arg);
 		return -1;
 	}
 	*colon = *eq = '\0';
@@ -64,10 +80,11 @@ static int add_change(struct gait_opts *g, const char *arg)
 		*slash = '\0';
 	s = &g->change[g->n_change];
 	s->ramp_s = -1.0;
-	if (cli_parse_double(buf, &s->time_s) < 0 || s->time_s < 0 ||
-	    (slash && (cli_parse_double(slash + 1, &s->ramp_s) < 0 || s->ramp_s < 0)) ||
+	if (amb_parse_double(buf, &s->time_s) < 0 || s->time_s < 0 || s->time_s > CLI_MAX_GAIT_TIME_S ||
+	    (slash && (amb_parse_double(slash + 1, &s->ramp_s) < 0 || s->ramp_s < 0 ||
+		       s->ramp_s > CLI_MAX_GAIT_TIME_S)) ||
 	    strlen(colon + 1) >= sizeof s->name || strlen(eq + 1) >= sizeof s->value || !colon[1] || !eq[1]) {
-		cli_error("--change '%s': expected T:NAME=VALUE[/RAMP_S] with T, RAMP_S >= 0", arg);
+		opt_error(g, "--change '%s': expected T:NAME=VALUE[/RAMP_S] with T, RAMP_S in 0 .. 1e6 s", arg);
 		return -1;
 	}
 	snprintf(s->name, sizeof s->name, "%s", colon + 1);
@@ -83,7 +100,7 @@ int gaitopts_option(struct gait_opts *g, int opt, const char *arg)
 	switch (opt) {
 	case GO_MOTIONS:
 		if (!*arg) {
-			cli_error("--motions: expected a directory");
+			opt_error(g, "--motions: expected a directory");
 			return -1;
 		}
 		g->motions_dir = arg;
@@ -98,7 +115,7 @@ int gaitopts_option(struct gait_opts *g, int opt, const char *arg)
 		const char *eq = strchr(arg, '=');
 		char name[AMB_NAME_MAX];
 		if (!eq || eq == arg || (size_t)(eq - arg) >= sizeof name) {
-			cli_error("--trait '%s': expected AXIS=VALUE", arg);
+			opt_error(g, "--trait '%s': expected AXIS=VALUE", arg);
 			return -1;
 		}
 		memcpy(name, arg, (size_t)(eq - arg));
@@ -118,8 +135,9 @@ int gaitopts_option(struct gait_opts *g, int opt, const char *arg)
 	case GO_CHANGE:
 		return add_change(g, arg);
 	case GO_RAMP:
-		if (cli_parse_double(arg, &g->default_ramp_s) < 0 || g->default_ramp_s < 0) {
-			cli_error("--ramp '%s': expected seconds >= 0", arg);
+		if (amb_parse_double(arg, &g->default_ramp_s) < 0 || g->default_ramp_s < 0 ||
+		    g->default_ramp_s > CLI_MAX_GAIT_TIME_S) {
+			opt_error(g, "--ramp '%s': expected seconds in 0 .. 1e6", arg);
 			return -1;
 		}
 		return 1;
@@ -155,7 +173,10 @@ static void setting_error(const struct gait_setting *s, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
-	cli_error("%s%s%s", s->origin, s->origin[0] ? ": " : "", msg);
+	if (s->origin[0])
+		cli_error("%s: %s", s->origin, msg);
+	else
+		cli_usage_error("%s", msg);
 }
 
 /* Exit code for a bad setting: a file's (a puppet preset) or the command line's. */
@@ -181,7 +202,7 @@ static int resolve(struct gait_opts *g, const struct gait_setting *s, int *param
 		*value = 0.0;
 	else if (*param == AMB_P_SPEED_LOCK && !strcmp(s->value, "locked"))
 		*value = 1.0;
-	else if (cli_parse_double(s->value, value) < 0) {
+	else if (amb_parse_double(s->value, value) < 0) {
 		if (*param == AMB_P_GAIT)
 			setting_error(s, "gait: '%s': expected walk, trot, run or a number in 0..2", s->value);
 		else if (*param == AMB_P_SPEED_LOCK)

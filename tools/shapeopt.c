@@ -2,7 +2,7 @@
 #include "shapeopt.h"
 
 #include "cli.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <stdio.h>

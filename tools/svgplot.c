@@ -3,7 +3,7 @@
 
 #include "cli.h"
 #include "strbuf.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <math.h>

@@ -86,6 +86,18 @@ AMB_API const struct amb_transport_ops *amb_transport_at(size_t i);
 
 /* ---- the bus ---- */
 
+/** Slowest baud rate ambler drives a bus at (puppet files, the simulator, scan). */
+#define AMB_BAUD_MIN 1200
+/** Fastest baud rate ambler drives a bus at. */
+#define AMB_BAUD_MAX 20000000
+
+/**
+ * The one baud rate rule: a whole number of bits per second in
+ * AMB_BAUD_MIN..AMB_BAUD_MAX.
+ * @return 0, or -1 with errno EINVAL.
+ */
+AMB_API int amb_baud_check(long baud);
+
 /** How to open a bus. Start from amb_bus_config_init(). */
 struct amb_bus_config {
 	const char *protocol;	 /**< codec: "dxl2", "dxl1", "scs", "sts" */
@@ -109,8 +121,8 @@ struct amb_bus;
 /**
  * Open a bus. Nothing of c is kept but transport_arg, which the bus does
  * not own: the simulated chain must outlive the bus.
- * @return NULL with errno ENOENT (protocol or transport unknown) or the
- *         transport's error.
+ * @return NULL with errno ENOENT (protocol or transport unknown), EINVAL
+ *         (baud outside amb_baud_check()) or the transport's error.
  */
 AMB_API struct amb_bus *amb_bus_open(const struct amb_bus_config *c);
 /** Close the transport and free the bus (NULL allowed). */

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 #include "core/textio.h"
 
+#include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -117,17 +118,50 @@ const char *amb_lines_rest(struct amb_lines *L)
 	return L->rest ? L->rest : "";
 }
 
+/* The one number rule (ambler/text.h): whole string, no blanks, finite; an
+ * underflow reads as the nearest double so that written numbers read back. */
 int amb_parse_double(const char *s, double *out)
 {
 	char *end;
 	double v;
-	if (!s || !*s)
+	if (!s || !*s || isspace((unsigned char)*s)) {
+		errno = EINVAL;
 		return -1;
+	}
 	errno = 0;
 	v = strtod(s, &end);
-	if (*end || !isfinite(v) || (errno == ERANGE && fabs(v) > 1.0))
+	if (end == s || *end || isnan(v) || (isinf(v) && errno != ERANGE)) {
+		errno = EINVAL;
 		return -1;
+	}
+	if (isinf(v)) {
+		errno = ERANGE;
+		return -1;
+	}
 	*out = v == 0.0 ? 0.0 : v; /* -0 reads as 0, so files round-trip bit for bit */
+	return 0;
+}
+
+int amb_parse_long(const char *s, long *out)
+{
+	const char *digits = s;
+	char *end;
+	long v;
+	if (!s || !*s || isspace((unsigned char)*s)) {
+		errno = EINVAL;
+		return -1;
+	}
+	digits += *digits == '-' || *digits == '+';
+	errno = 0;
+	/* decimal, or hexadecimal with 0x; never octal: "010" is ten */
+	v = strtol(s, &end, digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X') ? 16 : 10);
+	if (errno == ERANGE)
+		return -1;
+	if (end == s || *end || isspace((unsigned char)*digits)) {
+		errno = EINVAL;
+		return -1;
+	}
+	*out = v;
 	return 0;
 }
 

@@ -5,6 +5,7 @@
 #define AMBLER_CORE_TEXTIO_H
 
 #include "ambler/common.h"
+#include "ambler/text.h" /* amb_parse_double, amb_parse_long, amb_read_file, amb_write_file */
 
 #include <stddef.h>
 
@@ -34,9 +35,6 @@ const char *amb_lines_rest(struct amb_lines *L);
 int amb_lines_error(struct amb_lines *L, int err, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
 
-/* Whole string must be a finite number. */
-int amb_parse_double(const char *s, double *out);
-
 /* A bounded string builder that counts what it would need (snprintf-style). */
 struct amb_strbuf {
 	char *buf;
@@ -47,13 +45,6 @@ void amb_strbuf_printf(struct amb_strbuf *b, const char *fmt, ...) __attribute__
 /* Shortest decimal that reads back as exactly the same double. */
 void amb_strbuf_double(struct amb_strbuf *b, double v);
 
-/* Largest file amb_read_file reads (bytes); larger ones fail with EFBIG. */
-#define AMB_READ_MAX ((size_t)128 << 20)
-/* Whole file, NUL-terminated (caller frees), or NULL with errno (EFBIG above AMB_READ_MAX). */
-char *amb_read_file(const char *path, size_t *len);
-/* Write atomically (temp + rename); an existing non-regular file (FIFO, device,
- * symbolic link) is written in place. 0 or -1/errno. */
-int amb_write_file(const char *path, const char *data, size_t len);
 /* Names in dir ending with suffix; *names malloc'd. Count, or -1/errno. */
 int amb_list_dir(const char *dir, const char *suffix, char ***names);
 void amb_list_free(char **names, int n);

@@ -70,6 +70,15 @@ struct amb_bus {
 	uint64_t lost;
 };
 
+int amb_baud_check(long baud)
+{
+	if (baud < AMB_BAUD_MIN || baud > AMB_BAUD_MAX) {
+		errno = EINVAL;
+		return -1;
+	}
+	return 0;
+}
+
 void amb_bus_config_init(struct amb_bus_config *c)
 {
 	memset(c, 0, sizeof *c);
@@ -99,10 +108,8 @@ struct amb_bus *amb_bus_open(const struct amb_bus_config *c)
 	ops = amb_transport_find(c->transport ? c->transport : "serial");
 	if (!ops)
 		return NULL;
-	if (!c->baud) {
-		errno = EINVAL;
+	if (amb_baud_check((long)c->baud) < 0)
 		return NULL;
-	}
 	b = calloc(1, sizeof *b);
 	if (!b)
 		return NULL;

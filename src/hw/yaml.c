@@ -2,6 +2,8 @@
 /* The YAML puppet reader (libyaml). Format: docs/puppet-format.md. */
 #include "puppet-file.h"
 
+#include "ambler/bus.h" /* the baud rule */
+
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -148,7 +150,7 @@ static int bus_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg
 	if (!strcmp(key, "port"))
 		return get_string(r, "bus.port", v, p->port, sizeof p->port);
 	if (!strcmp(key, "baud")) {
-		if (get_int(r, "bus.baud", v, 1200, 20000000, &baud) < 0)
+		if (get_int(r, "bus.baud", v, AMB_BAUD_MIN, AMB_BAUD_MAX, &baud) < 0)
 			return -1;
 		p->baud = baud;
 		return 0;
