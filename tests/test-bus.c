@@ -559,6 +559,19 @@ static void test_open_errors(void **state)
 	assert_non_null(amb_transport_find("sim"));
 	assert_non_null(amb_transport_find("pty"));
 	assert_non_null(amb_transport_at(0));
+	/* the baud rule of puppet files, sim and scan holds for the bus itself */
+	c.port = "/dev/null";
+	c.baud = AMB_BAUD_MIN - 1;
+	errno = 0;
+	assert_null(amb_bus_open(&c));
+	assert_int_equal(errno, EINVAL);
+	c.baud = AMB_BAUD_MAX + 1;
+	assert_null(amb_bus_open(&c));
+	assert_int_equal(errno, EINVAL);
+	assert_int_equal(amb_baud_check(AMB_BAUD_MIN), 0);
+	assert_int_equal(amb_baud_check(AMB_BAUD_MAX), 0);
+	assert_int_equal(amb_baud_check(7), -1);
+	assert_int_equal(amb_baud_check(-1000000), -1);
 }
 
 /* The same bus over a pseudo-terminal, the chain serving it from a child process. */

@@ -205,6 +205,7 @@ static void rejects_with_file_line_and_key(void **state)
 	    {"stop_policy: hold", "stop_plicy: hold", 6, "unknown key 'stop_plicy'"},
 	    {"lf.carpus: 10", "lf.knee: 10", 7, "rest_pose"},
 	    {"baud: 57600", "baud: 12.5", 3, "bus.baud"},
+	    {"baud: 57600", "baud: 1199", 3, "bus.baud: expected a whole number in 1200..20000000"},
 	    {"0.6*lf.carpus", "0.6*lf.carpal", 13, "unknown joint"},
 	    {"0.6*lf.carpus + 0.4*lf.fetlock", "lf.carpus + lf.carpus", 13, "twice"},
 	    {"0.6*lf.carpus + 0.4", "0.6*lf.carpus 0.4", 13, "'+'"},
