@@ -369,7 +369,7 @@ static void cli_end_to_end(void **state)
 		assert_int_equal(tu_run(&out, &err,
 					"%s check %s --puppet %s --plot %s --plot-servos knee",
 					AMBLER_TEST_BINARY, csv, pp, svg),
-				 4);
+				 2); /* the command line's fault */
 		assert_non_null(strstr(err, "no servo 'knee'"));
 		free(out);
 		free(err);

@@ -131,6 +131,20 @@ static void test_operands(void **state)
 	refused("fit", "--gait walk -o x.motion", "missing SAMPLES.csv");
 }
 
+/* A servo or section that is not there is named, with the ones that are. */
+static void test_names(void **state)
+{
+	char args[1024];
+	(void)state;
+	snprintf(args, sizeof args, "%s --joint lf.knee", puppet);
+	refused("calibrate", args, "--joint: no servo 'lf.knee' in ");
+	refused("calibrate", args, "(its servos: lf.shoulder, lf.elbow, ");
+	/* the simulator's hand on a real port was silently ignored */
+	snprintf(args, sizeof args, "%s --joint lf.elbow --bus /dev/null --sim-offset 10", puppet);
+	refused("calibrate", args, "--sim-offset needs the simulated bus");
+	refused("bench", "--only disk", "--only: no section 'disk' (core, bus, run)");
+}
+
 static void test_check_plot_servos(void **state)
 {
 	char *out = NULL, *err = NULL, rec[512], svg[512], args[2048];
@@ -172,6 +186,7 @@ int main(void)
 		cmocka_unit_test(test_times_and_rates),
 		cmocka_unit_test(test_protocols_and_models),
 		cmocka_unit_test(test_operands),
+		cmocka_unit_test(test_names),
 		cmocka_unit_test(test_check_plot_servos),
 	};
 	return cmocka_run_group_tests(tests, setup, NULL);

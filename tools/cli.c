@@ -224,24 +224,32 @@ int cli_parse_id_range(const char *opt, const char *arg, int max_id, int *first,
 	return 0;
 }
 
+void cli_list_add(struct cli_list *l, const char *name)
+{
+	size_t room = sizeof l->text - l->len;
+	int n = snprintf(l->text + l->len, room, "%s%s", l->len ? ", " : "", name);
+	if (n > 0)
+		l->len += (size_t)n < room ? (size_t)n : room - 1;
+}
+
 const char *cli_protocol_names(void)
 {
-	static char names[128];
+	static struct cli_list names;
 	const struct amb_proto *p;
-	size_t n = 0;
-	names[0] = '\0';
-	for (size_t i = 0; (p = amb_proto_at(i)) && n < sizeof names; i++)
-		n += (size_t)snprintf(names + n, sizeof names - n, "%s%s", i ? ", " : "", p->name);
-	return names;
+	names.len = 0;
+	names.text[0] = '\0';
+	for (size_t i = 0; (p = amb_proto_at(i)); i++)
+		cli_list_add(&names, p->name);
+	return names.text;
 }
 
 const char *cli_model_names(void)
 {
-	static char names[256];
+	static struct cli_list names;
 	const struct amb_model *m;
-	size_t n = 0;
-	names[0] = '\0';
-	for (size_t i = 0; (m = amb_model_at(i)) && n < sizeof names; i++)
-		n += (size_t)snprintf(names + n, sizeof names - n, "%s%s", i ? ", " : "", m->key);
-	return names;
+	names.len = 0;
+	names.text[0] = '\0';
+	for (size_t i = 0; (m = amb_model_at(i)); i++)
+		cli_list_add(&names, m->key);
+	return names.text;
 }

@@ -69,6 +69,14 @@ int cli_parse_ids(const char *opt, const char *list, int max_id, int *ids);
  * after the message. */
 int cli_parse_id_range(const char *opt, const char *arg, int max_id, int *first, int *last);
 
+/* A ", "-separated list of names for messages ("its servos: a, b, c"); start
+ * it zeroed. A list too long for text is cut short, never overflows. */
+struct cli_list {
+	char text[1024];
+	size_t len;
+};
+void cli_list_add(struct cli_list *l, const char *name);
+
 /* "dxl2, dxl1, scs, sts" and "xl430, xm430, ...": what the tables hold, for messages. */
 const char *cli_protocol_names(void);
 const char *cli_model_names(void);

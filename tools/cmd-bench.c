@@ -98,8 +98,12 @@ int cmd_bench(int argc, char **argv)
 		if (sections[i].run(&report, quick) < 0)
 			return CLI_EXIT_FAIL;
 	}
-	if (!found)
-		return cli_usage_error("--only: no section '%s'", only);
+	if (!found) {
+		struct cli_list names = {0};
+		for (size_t i = 0; i < sizeof sections / sizeof sections[0]; i++)
+			cli_list_add(&names, sections[i].name);
+		return cli_usage_error("--only: no section '%s' (%s)", only, names.text);
+	}
 	if (json) {
 		printf("{");
 		for (int i = 0; i < report.n; i++)

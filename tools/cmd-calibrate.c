@@ -38,6 +38,8 @@ static int parse_angles(const char *arg, double *out, int max)
 {
 	char buf[512], *tok, *save = NULL;
 	int n = 0;
+	if (strlen(arg) >= sizeof buf)
+		return -1; /* cut short, the last angle would be another number */
 	snprintf(buf, sizeof buf, "%s", arg);
 	for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
 		if (n == max || amb_parse_double(tok, &out[n]) < 0)
@@ -125,7 +127,7 @@ int cmd_calibrate(int argc, char **argv)
 	double angles[AMB_CALIB_MAX_POINTS];
 	const char *label = NULL, *output = NULL, *path;
 	char *text = NULL, *out = NULL, flow[2048], old[2048];
-	int opt, n_angles = 0, si, n, rc, sim_offset = 0;
+	int opt, n_angles = 0, si, n, rc, sim_offset = 0, have_sim_offset = 0;
 	size_t len, out_len;
 
 	run_options_init(&ro);
@@ -151,8 +153,9 @@ int cmd_calibrate(int argc, char **argv)
 		case 'S': {
 			long v;
 			if (amb_parse_long(optarg, &v) < 0 || v < -4096 || v > 4096)
-				return cli_usage_error("--sim-offset: expected ticks");
+				return cli_usage_error("--sim-offset: expected ticks in -4096..4096");
 			sim_offset = (int)v;
+			have_sim_offset = 1;
 			break;
 		}
 		case 'h':
@@ -171,9 +174,15 @@ int cmd_calibrate(int argc, char **argv)
 		return CLI_EXIT_DATA;
 	si = find_servo(&rs.puppet, label);
 	if (si < 0) {
-		cli_error("%s: no servo '%s'", path, label);
-		return CLI_EXIT_USAGE;
+		struct cli_list names = {0};
+		for (int i = 0; i < rs.puppet.n_servos; i++)
+			cli_list_add(&names, rs.puppet.servo[i].label);
+		return cli_usage_error("--joint: no servo '%s' in %s (its servos: %s)", label, path,
+				       names.text);
 	}
+	/* the simulator's hand has no place on a real bus */
+	if (have_sim_offset && strcmp(ro.bus ? ro.bus : rs.puppet.port, "sim"))
+		return cli_usage_error("--sim-offset needs the simulated bus");
 	if (!n_angles) {
 		n_angles = rs.puppet.servo[si].calib.n;
 		for (int i = 0; i < n_angles; i++)

@@ -169,6 +169,10 @@ static int plot_columns(const struct amb_recording *rec, const char *which, int 
 			cols[n] = n;
 		return n;
 	}
+	if (strlen(which) >= sizeof buf) {
+		cli_usage_error("--plot-servos: too long");
+		return -1;
+	}
 	snprintf(buf, sizeof buf, "%s", which);
 	for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
 		if (n == PLOT_SERVOS_MAX) {
@@ -177,13 +181,11 @@ static int plot_columns(const struct amb_recording *rec, const char *which, int 
 		}
 		cols[n] = amb_recording_column(rec, tok);
 		if (cols[n] < 0) {
-			char names[1024] = "";
-			size_t len = 0;
-			for (int i = 0; i < rec->n_servos && len < sizeof names; i++)
-				len += (size_t)snprintf(names + len, sizeof names - len, "%s%s",
-							i ? ", " : "", rec->label[i]);
+			struct cli_list names = {0};
+			for (int i = 0; i < rec->n_servos; i++)
+				cli_list_add(&names, rec->label[i]);
 			cli_usage_error("--plot-servos: no servo '%s' in the recording (its servos: %s)",
-					tok, names);
+					tok, names.text);
 			return -1;
 		}
 		n++;
