@@ -141,6 +141,32 @@ int cli_save_example(const struct amb_example *ex, const char *input, const char
 	return CLI_EXIT_OK;
 }
 
+int cli_getopt(int argc, char **argv, struct cli_opts *o)
+{
+	int opt;
+	if (!o->started) {
+		optind = 1;
+		o->started = 1;
+	}
+	o->status = CLI_EXIT_USAGE;
+	opt = getopt_long(argc, argv, o->shortopts ? o->shortopts : "h", o->longopts, NULL);
+	if (opt == 'h') {
+		o->help();
+		o->status = CLI_EXIT_OK;
+		return -1;
+	}
+	if (opt == '?' || opt == ':') {
+		cli_bad_option(); /* getopt_long named the option */
+		return -1;
+	}
+	if (opt != -1)
+		return opt;
+	if (o->operands >= 0 && cli_operands(argc, argv, o->operands, o->operand))
+		return -1;
+	o->status = CLI_EXIT_OK;
+	return 0;
+}
+
 int cli_operands(int argc, char **argv, int n, const char *what)
 {
 	int given = argc - optind;

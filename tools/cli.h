@@ -6,6 +6,7 @@
 #include "ambler/common.h"
 #include "ambler/text.h" /* numbers: amb_parse_double, amb_parse_long */
 
+#include <getopt.h>
 #include <stdio.h>
 
 /* Exit codes of every subcommand (documented in README.md). */
@@ -50,6 +51,33 @@ int cli_usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 /* After getopt_long has reported a bad option (it names it, prefixed with
  * cli_prog): "try 'ambler angles --help'". Returns CLI_EXIT_USAGE. */
 int cli_bad_option(void);
+
+/* How a command reads its command line (cli_getopt). */
+struct cli_opts {
+	const char *shortopts;	       /* NULL: "h" */
+	const struct option *longopts; /* includes CLI_OPT_HELP */
+	void (*help)(void);	       /* prints the --help text */
+	int operands;		       /* operands after the options: 0 or 1; -1: the command counts */
+	const char *operand;	       /* their name in messages ("PUPPET") */
+	int status;		       /* after cli_getopt() returned -1: the exit status */
+	int started;		       /* 0 before the first call */
+};
+
+#define CLI_OPT_HELP { "help", no_argument, NULL, 'h' }
+
+/*
+ * getopt_long for a command, from its first argument. Returns the next
+ * option's value; 0 at the end of the options, with the operands checked and
+ * optind at the first of them; or -1 when the command must stop: -h/--help
+ * printed the help (o->status CLI_EXIT_OK), or a bad option or operand was
+ * reported with the --help hint (o->status CLI_EXIT_USAGE).
+ *
+ *   while ((opt = cli_getopt(argc, argv, &o)) > 0)
+ *           switch (opt) { ... }
+ *   if (opt < 0)
+ *           return o.status;
+ */
+int cli_getopt(int argc, char **argv, struct cli_opts *o);
 
 /* After getopt_long: exactly n operands (0 or 1) are left, named what in
  * messages ("PUPPET"). Returns 0, or CLI_EXIT_USAGE after the message

@@ -74,10 +74,11 @@ int cmd_analyze(int argc, char **argv)
 	    {"samples", required_argument, NULL, 'n'},
 	    {"contact-tol", required_argument, NULL, 'c'},
 	    {"plot", required_argument, NULL, 'p'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.longopts = longopts, .help = help};
 	struct gait_opts g;
 	struct amb_shape shape;
 	struct amb_cycle_stats st;
@@ -87,13 +88,7 @@ int cmd_analyze(int argc, char **argv)
 	int opt, rc;
 
 	gaitopts_init(&g);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
-		int r = gaitopts_option(&g, opt, optarg);
-		if (r < 0)
-			return CLI_EXIT_USAGE;
-		if (r > 0)
-			continue;
+	while ((opt = gaitopts_getopt(&g, argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'S':
 			shape_arg = optarg;
@@ -113,15 +108,10 @@ int cmd_analyze(int argc, char **argv)
 		case 'p':
 			plot = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 0, NULL))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	rc = shapeopt_load(shape_arg, &shape);
 	if (rc)
 		return rc;

@@ -29,9 +29,10 @@ int cmd_angles(int argc, char **argv)
 	static const struct option longopts[] = {
 		{ "from", required_argument, NULL, 'f' }, { "to", required_argument, NULL, 't' },
 		{ "step", required_argument, NULL, 's' }, { "format", required_argument, NULL, 'F' },
-		{ "plot", required_argument, NULL, 'p' }, { "help", no_argument, NULL, 'h' },
+		{ "plot", required_argument, NULL, 'p' }, CLI_OPT_HELP,
 		GAITOPTS_LONG, { NULL, 0, NULL, 0 },
 	};
+	struct cli_opts cl = { .longopts = longopts, .help = help };
 	struct gait_opts g;
 	double from = 0.0, to = 2.0, step = 0.01, pose[AMB_JOINTS];
 	int table = 0, opt, rc;
@@ -40,13 +41,7 @@ int cmd_angles(int argc, char **argv)
 	long rows;
 
 	gaitopts_init(&g);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
-		int r = gaitopts_option(&g, opt, optarg);
-		if (r < 0)
-			return CLI_EXIT_USAGE;
-		if (r > 0)
-			continue;
+	while ((opt = gaitopts_getopt(&g, argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'f':
 			if (amb_parse_double(optarg, &from) < 0 || from < 0 || from > CLI_MAX_GAIT_TIME_S)
@@ -70,15 +65,10 @@ int cmd_angles(int argc, char **argv)
 		case 'p':
 			plot = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 0, NULL))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	if (to < from)
 		return cli_usage_error("--to must not be before --from");
 	/* counted as a double: a tiny step must not overflow the row count */

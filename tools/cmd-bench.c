@@ -63,15 +63,15 @@ int cmd_bench(int argc, char **argv)
 {
 	static const struct option longopts[] = {
 		{ "json", no_argument, NULL, 'j' }, { "quick", no_argument, NULL, 'q' },
-		{ "only", required_argument, NULL, 'o' }, { "help", no_argument, NULL, 'h' },
+		{ "only", required_argument, NULL, 'o' }, CLI_OPT_HELP,
 		{ NULL, 0, NULL, 0 },
 	};
+	struct cli_opts cl = { .longopts = longopts, .help = help };
 	static struct bench_report report;
 	int json = 0, quick = 0, opt, found = 0;
 	const char *only = NULL;
 
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'j':
 			json = 1;
@@ -82,15 +82,10 @@ int cmd_bench(int argc, char **argv)
 		case 'o':
 			only = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 0, NULL))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	for (size_t i = 0; i < sizeof sections / sizeof sections[0]; i++) {
 		if (only && strcmp(only, sections[i].name))
 			continue;

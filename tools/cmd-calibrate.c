@@ -115,9 +115,11 @@ int cmd_calibrate(int argc, char **argv)
 	    {"bus", required_argument, NULL, 'b'},
 	    {"output", required_argument, NULL, 'o'},
 	    {"sim-offset", required_argument, NULL, 'S'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			      .operand = "PUPPET"};
 	static struct run_setup rs;
 	static struct amb_puppet check;
 	struct run_options ro;
@@ -131,8 +133,7 @@ int cmd_calibrate(int argc, char **argv)
 	size_t len, out_len;
 
 	run_options_init(&ro);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'j':
 			label = optarg;
@@ -158,15 +159,10 @@ int cmd_calibrate(int argc, char **argv)
 			have_sim_offset = 1;
 			break;
 		}
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 1, "PUPPET"))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	if (!label)
 		return cli_usage_error("--joint LABEL is required");
 	path = argv[optind];

@@ -253,9 +253,10 @@ int cmd_check(int argc, char **argv)
 	    {"json", no_argument, NULL, 'j'},
 	    {"plot", required_argument, NULL, 'P'},
 	    {"plot-servos", required_argument, NULL, 'S'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.longopts = longopts, .help = help, .operands = 1, .operand = "RECORDING"};
 	const char *puppet_path = NULL, *events = NULL, *against = NULL, *path;
 	const char *plot = NULL, *plot_servos = NULL;
 	struct amb_check_opts o;
@@ -266,8 +267,7 @@ int cmd_check(int argc, char **argv)
 	int opt, json = 0, no_events = 0, rc, plot_cols[PLOT_SERVOS_MAX], n_plot = 0;
 
 	amb_check_defaults(&o);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'p':
 			puppet_path = optarg;
@@ -312,15 +312,10 @@ int cmd_check(int argc, char **argv)
 		case 'S':
 			plot_servos = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 1, "RECORDING"))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	if (!puppet_path)
 		return cli_usage_error("--puppet PUPPET is required");
 	if (plot_servos && !plot)

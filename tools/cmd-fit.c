@@ -217,7 +217,7 @@ int cmd_fit(int argc, char **argv)
 		{ "harmonics", required_argument, NULL, 'k' }, { "cycles", required_argument, NULL, 'c' },
 		{ "period", required_argument, NULL, 'p' },    { "right-offset", required_argument, NULL, 'r' },
 		{ "max-rms", required_argument, NULL, 'm' },   { "force", no_argument, NULL, 'F' },
-		{ "output", required_argument, NULL, 'o' },    { "help", no_argument, NULL, 'h' },
+		{ "output", required_argument, NULL, 'o' },    CLI_OPT_HELP,
 		{ "bvh", required_argument, NULL, 'B' },       { "frames", required_argument, NULL, 'R' },
 		{ "map", required_argument, NULL, 'M' },       { NULL, 0, NULL, 0 },
 	};
@@ -229,10 +229,11 @@ int cmd_fit(int argc, char **argv)
 	long harmonics = 8;
 	int force = 0, opt, rc = CLI_EXIT_FAIL, have_col[AMB_JOINTS] = { 0 };
 
+	struct cli_opts cl = { .shortopts = "o:h", .longopts = longopts, .help = help, .operands = -1 };
+
 	memset(&ex, 0, sizeof ex);
 	ex.gait = -1;
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'g':
 			if ((ex.gait = amb_gait_from_name(optarg)) < 0)
@@ -278,13 +279,10 @@ int cmd_fit(int argc, char **argv)
 		case 'M':
 			map = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
+	if (opt < 0)
+		return cl.status;
 	if (bvh && optind < argc)
 		return cli_usage_error("no SAMPLES.csv with --bvh");
 	if (!bvh && cli_operands(argc, argv, 1, "SAMPLES.csv"))

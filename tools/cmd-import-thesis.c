@@ -32,9 +32,11 @@ int cmd_import_thesis(int argc, char **argv)
 	static const struct option longopts[] = {
 		{ "gait", required_argument, NULL, 'g' },  { "trait", required_argument, NULL, 't' },
 		{ "npts", required_argument, NULL, 'n' },  { "shoulder-blade-offset", required_argument, NULL, 'b' },
-		{ "output", required_argument, NULL, 'o' }, { "help", no_argument, NULL, 'h' },
+		{ "output", required_argument, NULL, 'o' }, CLI_OPT_HELP,
 		{ NULL, 0, NULL, 0 },
 	};
+	struct cli_opts cl = { .shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			       .operand = "thesis motion FILE" };
 	struct amb_thesis_opts o = { .gait = -1 };
 	struct amb_diag d = { 0 };
 	struct amb_example ex;
@@ -44,8 +46,7 @@ int cmd_import_thesis(int argc, char **argv)
 	char *text;
 	int opt, rc;
 
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'g':
 			o.gait = amb_gait_from_name(optarg);
@@ -67,15 +68,10 @@ int cmd_import_thesis(int argc, char **argv)
 		case 'o':
 			out = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 1, "thesis motion FILE"))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	if (o.gait < 0 || !out)
 		return cli_usage_error("--gait and -o are required");
 	text = amb_read_file(argv[optind], &len);

@@ -331,12 +331,13 @@ int cmd_render(int argc, char **argv)
 	    {"width", required_argument, NULL, 'w'},
 	    {"output", required_argument, NULL, 'o'},
 	    {"frames", required_argument, NULL, 'F'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    {"strides", required_argument, NULL, 'N'},
 	    {"view", required_argument, NULL, 'V'},
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help};
 	struct gait_opts g;
 	struct render r;
 	const char *shape_arg = "horse", *out = NULL, *frames = NULL;
@@ -348,13 +349,7 @@ int cmd_render(int argc, char **argv)
 	r.duration_s = 4;
 	r.fps = 30;
 	gaitopts_init(&g);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
-		int x = gaitopts_option(&g, opt, optarg);
-		if (x < 0)
-			return CLI_EXIT_USAGE;
-		if (x > 0)
-			continue;
+	while ((opt = gaitopts_getopt(&g, argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'S':
 			shape_arg = optarg;
@@ -406,15 +401,10 @@ int cmd_render(int argc, char **argv)
 		case 'F':
 			frames = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 0, NULL))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	if (!out == !frames)
 		return cli_usage_error("give exactly one of -o FILE.svg and --frames DIR");
 	if (have_duration && strides > 0)

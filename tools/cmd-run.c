@@ -391,10 +391,11 @@ int cmd_run(int argc, char **argv)
 	    {"no-realtime", no_argument, NULL, 'N'},
 	    {"quiet", no_argument, NULL, 'q'},
 	    {"priority", required_argument, NULL, 'p'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.longopts = longopts, .help = help, .operands = 1, .operand = "PUPPET"};
 	static struct run r;
 	struct run_options ro;
 	struct amb_loop_config lc = {0};
@@ -412,8 +413,7 @@ int cmd_run(int argc, char **argv)
 	memset(&r, 0, sizeof r);
 	run_options_init(&ro);
 	gaitopts_init(&r.g);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		if (opt >= GO_MOTIONS && opt <= GO_RAMP) {
 			/* kept until the puppet's preset is in: the command line wins */
 			if (n_gait == 64)
@@ -472,15 +472,10 @@ int cmd_run(int argc, char **argv)
 			priority = (int)n;
 			break;
 		}
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 1, "PUPPET"))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	ro.puppet_path = argv[optind];
 
 	if (run_load_puppet(&r.rs, ro.puppet_path) < 0)

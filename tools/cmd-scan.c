@@ -36,9 +36,10 @@ int cmd_scan(int argc, char **argv)
 	    {"ids", required_argument, NULL, 'i'},
 	    {"transport", required_argument, NULL, 't'},
 	    {"margin-us", required_argument, NULL, 'm'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.longopts = longopts, .help = help};
 	struct amb_bus_config c;
 	struct amb_bus_found found[254];
 	const struct amb_proto *p;
@@ -47,8 +48,7 @@ int cmd_scan(int argc, char **argv)
 	int first = 0, last, opt, n;
 	long baud = 1000000, margin = -1;
 
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'p':
 			port = optarg;
@@ -71,15 +71,10 @@ int cmd_scan(int argc, char **argv)
 				return cli_usage_error("--margin-us: '%s' is not microseconds in 0..10000000",
 						       optarg);
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 0, NULL))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	if (!port)
 		return cli_usage_error("--port is required");
 	if (!protocol)

@@ -129,13 +129,14 @@ static int parse_edit(int argc, char **argv, struct edit_opts *o)
 	static const struct option longopts[] = {
 	    {"output", required_argument, NULL, 'o'}, {"from", required_argument, NULL, 'f'},
 	    {"factor", required_argument, NULL, 'k'}, {"scale", required_argument, NULL, 's'},
-	    {"help", no_argument, NULL, 'h'},	      {NULL, 0, NULL, 0},
+	    CLI_OPT_HELP,	      {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			      .operand = "input FILE"};
 	int opt;
 	memset(o, 0, sizeof *o);
 	o->scale = 0.1;
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'o':
 			o->out = optarg;
@@ -152,15 +153,10 @@ static int parse_edit(int argc, char **argv, struct edit_opts *o)
 			if (amb_parse_double(optarg, &o->scale) < 0 || !(o->scale > 0))
 				return cli_usage_error("--scale: expected metres per unit > 0");
 			break;
-		case 'h':
-			help();
-			return -1;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 1, "input FILE"))
-		return CLI_EXIT_USAGE;
+	if (opt < 0) /* -1: the help was asked for */
+		return cl.status == CLI_EXIT_OK ? -1 : cl.status;
 	o->in = argv[optind];
 	if (!o->out)
 		return cli_usage_error("-o OUT is required");
@@ -243,7 +239,7 @@ static int cmd_import_bvh(int argc, char **argv)
 	static const struct option longopts[] = {
 	    {"output", required_argument, NULL, 'o'}, {"map", required_argument, NULL, 'm'},
 	    {"frame", required_argument, NULL, 'f'},  {"name", required_argument, NULL, 'n'},
-	    {"help", no_argument, NULL, 'h'},	      {NULL, 0, NULL, 0},
+	    CLI_OPT_HELP,	      {NULL, 0, NULL, 0},
 	};
 	const char *out = NULL, *map_path = NULL, *name = "bvh";
 	struct amb_bvh_map map;
@@ -252,8 +248,9 @@ static int cmd_import_bvh(int argc, char **argv)
 	struct amb_bvh *b;
 	long frame = -1;
 	int opt, rc;
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			      .operand = "BVH file"};
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'o':
 			out = optarg;
@@ -270,15 +267,10 @@ static int cmd_import_bvh(int argc, char **argv)
 				return cli_usage_error("--name: one word without '/'");
 			name = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (cli_operands(argc, argv, 1, "BVH file"))
-		return CLI_EXIT_USAGE;
+	if (opt < 0)
+		return cl.status;
 	if (!out)
 		return cli_usage_error("-o OUT is required");
 	rc = bvhopt_map(map_path, &map);

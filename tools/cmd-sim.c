@@ -89,16 +89,16 @@ static int parse(int argc, char **argv, struct config *c)
 	    {"record", required_argument, NULL, 'r'},
 	    {"duration", required_argument, NULL, 'd'},
 	    {"seed", required_argument, NULL, 's'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.longopts = longopts, .help = help};
 	int opt;
 	memset(c, 0, sizeof *c);
 	c->ids = "1-12";
 	c->baud = 1000000;
 	c->duration_s = -1;
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'p':
 			c->protocol = optarg;
@@ -135,14 +135,11 @@ static int parse(int argc, char **argv, struct config *c)
 			if (amb_parse_long(optarg, &c->seed))
 				return cli_usage_error("--seed: '%s' is not a number", optarg);
 			break;
-		case 'h':
-			help();
-			return -1;
-		default:
-			return cli_bad_option();
 		}
 	}
-	return cli_operands(argc, argv, 0, NULL);
+	if (opt < 0) /* -1: the help was asked for */
+		return cl.status == CLI_EXIT_OK ? -1 : cl.status;
+	return 0;
 }
 
 /* The servo ids a fault SPEC names ("3:noreply", "1-4:crc") into lo..hi;

@@ -146,6 +146,21 @@ int gaitopts_option(struct gait_opts *g, int opt, const char *arg)
 	}
 }
 
+int gaitopts_getopt(struct gait_opts *g, int argc, char **argv, struct cli_opts *o)
+{
+	int opt, r;
+	while ((opt = cli_getopt(argc, argv, o)) > 0) {
+		r = gaitopts_option(g, opt, optarg);
+		if (r < 0) {
+			o->status = CLI_EXIT_USAGE;
+			return -1;
+		}
+		if (r == 0)
+			return opt;
+	}
+	return opt;
+}
+
 /* "a, b, c": every parameter name the synthesizer knows, for messages. */
 static void param_names(const struct amb_synth *synth, char *buf, size_t size)
 {

@@ -74,6 +74,11 @@ void gaitopts_init(struct gait_opts *g);
 /* Handle one getopt result: 1 if it was a gait option, 0 if not ours,
  * -1 on a bad value (message printed). */
 int gaitopts_option(struct gait_opts *g, int opt, const char *arg);
+/* cli_getopt() that takes the gait options itself: returns only the
+ * command's own, or 0 or -1 as cli_getopt() (o->status CLI_EXIT_USAGE after a
+ * bad gait option). */
+struct cli_opts;
+int gaitopts_getopt(struct gait_opts *g, int argc, char **argv, struct cli_opts *o);
 /* Settings added from now on came from origin (e.g. "horse.yaml:38: preset
  * walk"): their errors name it and count as bad input files. NULL: the
  * command line again. */
