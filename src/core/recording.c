@@ -84,14 +84,10 @@ static int split(const struct line *ln, char *buf, size_t cap, char **cells, int
 	return n;
 }
 
+/* A cell: the one number rule (ambler/text.h). */
 static int number(const char *s, double *v)
 {
-	char *end;
-	if (!*s)
-		return -1;
-	errno = 0;
-	*v = strtod(s, &end);
-	return errno || *end || !isfinite(*v) ? -1 : 0;
+	return amb_parse_double(s, v);
 }
 
 #define CELLS_MAX (1 + 2 * AMB_PUPPET_MAX_SERVOS)
