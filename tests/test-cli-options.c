@@ -143,6 +143,11 @@ static void test_names(void **state)
 	snprintf(args, sizeof args, "%s --joint lf.elbow --bus /dev/null --sim-offset 10", puppet);
 	refused("calibrate", args, "--sim-offset needs the simulated bus");
 	refused("bench", "--only disk", "--only: no section 'disk' (core, bus, run)");
+	/* a shape that is not there: exit 2 with the hint, like every usage error */
+	refused("analyze", "--shape unicorn", "unknown shape preset 'unicorn' (see 'ambler shape list')");
+	refused("render", "--shape 'a b' -o x.svg", "'a b' is neither a shape file nor a preset name");
+	snprintf(args, sizeof args, "scale horse --factor 1e300 -o %s/big.shape", dir);
+	refused("shape", args, "--factor 1e+300: ");
 }
 
 static void test_check_plot_servos(void **state)

@@ -37,6 +37,8 @@ static int parse_range(const char *s, int frames, long *a, long *b)
 		*b = frames;
 		return 0;
 	}
+	if (strlen(s) >= sizeof buf)
+		return -1;
 	snprintf(buf, sizeof buf, "%s", s);
 	colon = strchr(buf, ':');
 	if (!colon)
@@ -70,11 +72,11 @@ int bvhopt_samples(const char *bvh_path, const char *frames, const char *map_pat
 	}
 	if (parse_range(frames, amb_bvh_frames(b), &a, &e) < 0 || a < 0 || e > amb_bvh_frames(b) ||
 	    e - a < 2) {
-		cli_error("--frames '%s': expected A:B, 0 <= A < B <= %d (frames A .. B-1), at "
-			  "least 2 frames",
-			  frames ? frames : "", amb_bvh_frames(b));
+		rc = amb_bvh_frames(b);
 		amb_bvh_free(b);
-		return CLI_EXIT_USAGE;
+		return cli_usage_error("--frames '%s': expected A:B, 0 <= A < B <= %d (frames A .. B-1), "
+				       "at least 2 frames",
+				       frames ? frames : "", rc);
 	}
 	*n = (int)(e - a);
 	*t_s = malloc((size_t)*n * sizeof **t_s);

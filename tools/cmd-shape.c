@@ -225,8 +225,8 @@ static int cmd_edit(int argc, char **argv)
 	if (amb_shape_validate(&s, o.out, &d) < 0) {
 		/* the input was valid, so for scale the factor is to blame */
 		if (!strcmp(shape_cmd, "scale")) {
-			cli_error("--factor %g: %s would not be a valid shape: %s", o.factor, o.out, d.msg);
-			return CLI_EXIT_USAGE;
+			return cli_usage_error("--factor %g: %s would not be a valid shape: %s", o.factor,
+					       o.out, d.msg);
 		}
 		cli_error("%s would not be a valid shape: %s", o.out, d.msg);
 		return CLI_EXIT_DATA;
@@ -260,7 +260,7 @@ static int cmd_import_bvh(int argc, char **argv)
 			break;
 		case 'f':
 			if (amb_parse_long(optarg, &frame) < 0 || frame < 0 || frame > 100000000)
-				return cli_usage_error("--frame: expected a frame number >= 0");
+				return cli_usage_error("--frame: expected a frame number in 0..100000000");
 			break;
 		case 'n':
 			if (!*optarg || strlen(optarg) >= sizeof s.name || strpbrk(optarg, " \t/"))
@@ -282,9 +282,9 @@ static int cmd_import_bvh(int argc, char **argv)
 		return CLI_EXIT_DATA;
 	}
 	if (frame >= amb_bvh_frames(b)) {
-		cli_error("--frame %ld: the file has %d frames", frame, amb_bvh_frames(b));
+		rc = amb_bvh_frames(b);
 		amb_bvh_free(b);
-		return CLI_EXIT_USAGE;
+		return cli_usage_error("--frame %ld: the file has %d frames (0..%d)", frame, rc, rc - 1);
 	}
 	rc = amb_bvh_shape(b, &map, (int)frame, map_path ? map_path : "quadruped.map", &s, &d);
 	amb_bvh_free(b);

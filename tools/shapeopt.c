@@ -20,8 +20,7 @@ int shapeopt_load(const char *arg, struct amb_shape *s)
 	struct amb_diag d = {0};
 	char path[4096];
 	if (!arg || !*arg) {
-		cli_error("no shape given");
-		return CLI_EXIT_USAGE;
+		return cli_usage_error("no shape given");
 	}
 	if (is_path(arg)) {
 		snprintf(path, sizeof path, "%s", arg);
@@ -30,8 +29,7 @@ int shapeopt_load(const char *arg, struct amb_shape *s)
 		if (strspn(arg,
 			   "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
 		    strlen(arg)) {
-			cli_error("'%s' is neither a shape file nor a preset name", arg);
-			return CLI_EXIT_USAGE;
+			return cli_usage_error("'%s' is neither a shape file nor a preset name", arg);
 		}
 		if (!dir) {
 			cli_error(
@@ -41,8 +39,7 @@ int shapeopt_load(const char *arg, struct amb_shape *s)
 		snprintf(path, sizeof path, "%s/%s.shape", dir, arg);
 		FILE *f = fopen(path, "r");
 		if (!f) {
-			cli_error("unknown shape preset '%s' (see 'ambler shape list')", arg);
-			return CLI_EXIT_USAGE;
+			return cli_usage_error("unknown shape preset '%s' (see 'ambler shape list')", arg);
 		}
 		fclose(f);
 	}
