@@ -129,6 +129,9 @@ static void test_operands(void **state)
 	refused("sim", "extra", "ambler sim: unexpected argument 'extra'");
 	refused("import-thesis", "", "missing thesis motion FILE");
 	refused("fit", "--gait walk -o x.motion", "missing SAMPLES.csv");
+	/* one --gait rule for the two commands that make an example */
+	refused("fit", "--gait gallop -o x.motion s.csv", "--gait: 'gallop': expected walk, trot or run");
+	refused("import-thesis", "--gait gallop -o x.motion t.txt", "--gait: 'gallop': expected walk, trot or run");
 }
 
 /* A servo or section that is not there is named, with the ones that are. */

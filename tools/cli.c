@@ -93,6 +93,15 @@ const char *cli_data_path(const char *item)
 }
 
 
+int cli_parse_gait(const char *arg, int *gait)
+{
+	int g = amb_gait_from_name(arg);
+	if (g < 0)
+		return cli_usage_error("--gait: '%s': expected walk, trot or run", arg);
+	*gait = g;
+	return 0;
+}
+
 int cli_parse_traits(const char *arg, struct amb_trait *traits, int *n_traits)
 {
 	char buf[256], *save = NULL;
@@ -218,8 +227,10 @@ int cli_parse_ids(const char *opt, const char *list, int max_id, int *ids)
 	unsigned char seen[CLI_IDS_MAX] = {0};
 	int n = 0;
 	if (!*list || strlen(list) >= sizeof buf || list[strlen(list) - 1] == ',' || list[0] == ',' ||
-	    strstr(list, ",,"))
-		return cli_usage_error("%s '%s': expected ids such as 1-12 or 1,3,5-8", opt, list), -1;
+	    strstr(list, ",,")) {
+		cli_usage_error("%s '%s': expected ids such as 1-12 or 1,3,5-8", opt, list);
+		return -1;
+	}
 	snprintf(buf, sizeof buf, "%s", list);
 	for (char *w = strtok_r(buf, ",", &save); w; w = strtok_r(NULL, ",", &save)) {
 		long lo, hi;
@@ -227,8 +238,10 @@ int cli_parse_ids(const char *opt, const char *list, int max_id, int *ids)
 			return -1;
 		for (long id = lo; id <= hi; id++) {
 			/* a servo given twice is a typo, not two servos */
-			if (seen[id])
-				return cli_usage_error("%s '%s': id %ld is given twice", opt, list, id), -1;
+			if (seen[id]) {
+				cli_usage_error("%s '%s': id %ld is given twice", opt, list, id);
+				return -1;
+			}
 			seen[id] = 1;
 			ids[n++] = (int)id;
 		}

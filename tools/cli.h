@@ -113,6 +113,10 @@ const char *cli_model_names(void);
  * terminal" for ENOTTY). */
 const char *cli_port_strerror(int err);
 
+/* --gait walk|trot|run of an example (fit, import-thesis). Returns 0, or
+ * CLI_EXIT_USAGE after the message. */
+int cli_parse_gait(const char *arg, int *gait);
+
 /* A --trait list "light,young" or "AXIS=LABEL:low|high,..." into traits[];
  * returns 0, or -1 after reporting the usage error. */
 struct amb_trait;

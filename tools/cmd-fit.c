@@ -236,8 +236,8 @@ int cmd_fit(int argc, char **argv)
 	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'g':
-			if ((ex.gait = amb_gait_from_name(optarg)) < 0)
-				return cli_usage_error("--gait: expected walk, trot or run");
+			if (cli_parse_gait(optarg, &ex.gait))
+				return CLI_EXIT_USAGE;
 			break;
 		case 't':
 			if (cli_parse_traits(optarg, ex.traits, &ex.n_traits) < 0)

@@ -49,9 +49,8 @@ int cmd_import_thesis(int argc, char **argv)
 	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'g':
-			o.gait = amb_gait_from_name(optarg);
-			if (o.gait < 0)
-				return cli_usage_error("--gait: expected walk, trot or run");
+			if (cli_parse_gait(optarg, &o.gait))
+				return CLI_EXIT_USAGE;
 			break;
 		case 't':
 			if (cli_parse_traits(optarg, o.traits, &o.n_traits) < 0)
