@@ -115,6 +115,13 @@ static void test_protocols_and_models(void **state)
 	refused("sim", "--protocol can", "--protocol: unknown protocol 'can' (dxl2, dxl1, scs, sts)");
 	refused("scan", "--port /dev/null --protocol can", "--protocol: unknown protocol 'can' (dxl2, dxl1, scs, sts)");
 	refused("scan", "--port /dev/null", "--protocol is required (dxl2, dxl1, scs, sts)");
+	{
+		/* a count past its limit names the limit */
+		char many[1200] = "";
+		for (int i = 0; i < 65; i++)
+			strcat(many, "--fault drop=0.1 ");
+		refused("sim", many, "--fault: at most 64");
+	}
 	refused("sim", "--model xl320", "--model: unknown model 'xl320' (xl430, xm430, ax12, sts3215, scs0009)");
 }
 

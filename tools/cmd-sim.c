@@ -118,7 +118,8 @@ static int parse(int argc, char **argv, struct config *c)
 			break;
 		case 'f':
 			if (c->nfaults == (int)(sizeof c->faults / sizeof c->faults[0]))
-				return cli_usage_error("--fault: too many");
+				return cli_usage_error("--fault: at most %d",
+						       (int)(sizeof c->faults / sizeof c->faults[0]));
 			c->faults[c->nfaults++] = optarg;
 			break;
 		case 'r':
