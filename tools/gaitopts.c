@@ -14,20 +14,28 @@ void gaitopts_init(struct gait_opts *g)
 	g->default_ramp_s = AMB_SYNTH_DEFAULT_RAMP_S;
 }
 
-/* A bad gait option: from the command line a usage error (with the --help
- * hint); from a file (a puppet's preset) the caller names the file. */
+/* A bad gait value: from the command line (origin "") a usage error with the
+ * --help hint; from a file (a puppet's preset) prefixed with prefix. */
+static void report(const char *origin, const char *prefix, const char *fmt, va_list ap)
+	__attribute__((format(printf, 3, 0)));
+static void report(const char *origin, const char *prefix, const char *fmt, va_list ap)
+{
+	char msg[512];
+	vsnprintf(msg, sizeof msg, fmt, ap);
+	if (origin[0])
+		cli_error("%s%s%s", prefix, prefix[0] ? ": " : "", msg);
+	else
+		cli_usage_error("%s", msg);
+}
+
+/* A bad gait option; for a preset's, run_apply_preset names the file after it. */
 static void opt_error(const struct gait_opts *g, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void opt_error(const struct gait_opts *g, const char *fmt, ...)
 {
-	char msg[512];
 	va_list ap;
 	va_start(ap, fmt);
-	vsnprintf(msg, sizeof msg, fmt, ap);
+	report(g->origin, "", fmt, ap);
 	va_end(ap);
-	if (g->origin[0])
-		cli_error("%s", msg);
-	else
-		cli_usage_error("%s", msg);
 }
 
 static int add_init(struct gait_opts *g, const char *name, const char *value)
@@ -183,15 +191,10 @@ static void setting_error(const struct gait_setting *s, const char *fmt, ...)
 	__attribute__((format(printf, 2, 3)));
 static void setting_error(const struct gait_setting *s, const char *fmt, ...)
 {
-	char msg[512];
 	va_list ap;
 	va_start(ap, fmt);
-	vsnprintf(msg, sizeof msg, fmt, ap);
+	report(s->origin, s->origin, fmt, ap);
 	va_end(ap);
-	if (s->origin[0])
-		cli_error("%s: %s", s->origin, msg);
-	else
-		cli_usage_error("%s", msg);
 }
 
 /* Exit code for a bad setting: a file's (a puppet preset) or the command line's. */
