@@ -118,7 +118,7 @@ when everything holds, 1 when a check fails.
 	Allowed p99 period error, as a fraction of the period (default 0.25).
 
 *--rate* _HZ_
-	Control rate (default: from the recording's events).
+	Control rate, 1..2000 (default: from the recording's events).
 
 *--allow-faults*
 	Recorded servo faults do not fail the check.
@@ -134,7 +134,7 @@ when everything holds, 1 when a check fails.
 	Draw commanded (solid) and present (dashed) positions.
 
 *--plot-servos* _A,B,..._
-	Servos to draw (default: the first four).
+	Servos to draw, at most 8 (default: the first four).
 
 ## ambler calibrate
 
@@ -178,7 +178,7 @@ pose (*ambler-motion*(5)).
 	Last time, seconds (default 2; at most 1e6).
 
 *--step* _DT_
-	Time step, seconds (default 0.01).
+	Time step, seconds (default 0.01; at most 10^7 rows).
 
 *--format* csv|table
 	Output format.
@@ -384,10 +384,10 @@ output is the terminal's path; open it like a serial port
 	xl430 when neither is given).
 
 *--ids* _LIST_
-	Servo ids, e.g. 1-12 or 1,3,5-8 (default 1-12).
+	Servo ids, e.g. 1-12 or 1,3,5-8, each once (default 1-12).
 
 *--baud* _B_
-	Baud rate (default 1000000).
+	Baud rate, 1200..20000000 (default 1000000).
 
 *--pace*
 	Send and receive at the pace the baud rate allows, with each servo's
@@ -401,7 +401,7 @@ output is the terminal's path; open it like a serial port
 	Log the traffic as CSV (t\_s,dir,bytes).
 
 *--duration* _S_
-	Stop after _S_ seconds.
+	Stop after _S_ seconds (at most 3.2e7, a year).
 
 *--seed* _N_
 	Seed of the random faults.
@@ -420,10 +420,10 @@ a serial device or the pseudo-terminal of *ambler sim*.
 	dxl2, dxl1, scs or sts.
 
 *--baud* _B_
-	Baud rate (default 1000000).
+	Baud rate, 1200..20000000 (default 1000000).
 
 *--ids* _A-B_
-	Ids to try (default: all the protocol has).
+	Ids to try, within the protocol's (default: all of them).
 
 *--transport* _T_
 	pty or serial (default: pty for /dev/pts/\*, else serial when built with
@@ -487,6 +487,20 @@ Shared by every command that plays a gait (*run*, *angles*, *render*,
 
 Every parameter change slews from the present value, so no change makes the
 pose jump.
+
+# OPTION VALUES
+
+Option values follow one rule per kind of value, whichever command takes
+it. A number is the whole argument (no blanks, nothing after it) and finite;
+whole numbers are decimal or 0x hexadecimal, never octal (010 is ten), as in
+every file ambler reads. Baud rates are 1200..20000000; servo ids lie within
+the protocol's (0..252 on dxl2, 0..253 on the others) and each is given once;
+control rates are 1..2000 Hz; a run or a served chain lasts at most 3.2e7 s,
+a year; times on the gait's clock are at most 1e6 s (*--from*, *--to*,
+*--at*, *--change* _T_, *--ramp*); *angles* prints at most 10^7 rows. A value
+out of its bounds, or a name that is not there, is a usage error (exit
+status 2) whose message names the option and the value and lists or bounds
+what is valid.
 
 # ENVIRONMENT
 
