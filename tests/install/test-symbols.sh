@@ -9,20 +9,21 @@ inc=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
+status=0
 # Declared: the identifier before the first '(' on each AMB_API line.
-for h in "$inc"/ambler/*.h; do
-	grep -n 'AMB_API' "$h" | grep -v '#define' | while IFS= read -r line; do
-		name=$(printf '%s\n' "$line" |
-			sed -n 's/^[0-9]*:.*AMB_API[^(]*[^A-Za-z0-9_(]\([A-Za-z_][A-Za-z0-9_]*\)[[:space:]]*(.*/\1/p')
-		if [ -z "$name" ]; then
-			echo "$h:${line%%:*}: cannot read the function name of an AMB_API declaration" >&2
-			echo "$h" >"$tmp/unreadable"
-		else
-			echo "$name"
-		fi
-	done
-done | sort -u >"$tmp/declared"
-[ ! -e "$tmp/unreadable" ] || exit 1
+awk '/AMB_API/ && !/#define/ {
+		decl = $0
+		sub(/\(.*/, "", decl)
+		sub(/[^A-Za-z0-9_]+$/, "", decl)
+		n = split(decl, word, /[^A-Za-z0-9_]+/)
+		if (index($0, "(") == 0 || n < 3) {
+			print FILENAME ":" FNR ": cannot read the function name of an AMB_API declaration" > "/dev/stderr"
+			bad = 1
+		} else
+			print word[n]
+	}
+	END { exit bad }' "$inc"/ambler/*.h >"$tmp/declarations" || status=1
+sort -u "$tmp/declarations" >"$tmp/declared"
 
 # Exported: every defined dynamic symbol, but the sanitizers' own and the
 # markers the linker adds to every shared object.
@@ -30,7 +31,6 @@ nm -D --defined-only "$lib" | awk '{ print $NF }' |
 	grep -Ev '^(_init|_fini|_edata|_end|__bss_start|__(a|ub|l|t)san_.*|__odr_asan.*|__sancov.*)$' |
 	sort -u >"$tmp/exported"
 
-status=0
 comm -13 "$tmp/declared" "$tmp/exported" >"$tmp/extra"
 comm -23 "$tmp/declared" "$tmp/exported" >"$tmp/missing"
 while IFS= read -r s; do
