@@ -83,10 +83,9 @@ while read -r cmd; do
 		elif [ "$group" = - ]; then
 			has "$tmp/sec" "$opt" || missing "option $opt of ambler $cmd" "section 'ambler $cmd'"
 		else
-			group=$(echo "$group" | tr _ ' ')
-			section "$group" >"$tmp/group"
-			has "$tmp/group" "$opt" ||
-				missing "option $opt of ambler $cmd" "section '$group', as its --help lists it"
+			[ -e "$tmp/group-$group" ] || section "$(echo "$group" | tr _ ' ')" >"$tmp/group-$group"
+			has "$tmp/group-$group" "$opt" ||
+				missing "option $opt of ambler $cmd" "section '$(echo "$group" | tr _ ' ')', as its --help lists it"
 		fi
 	done <"$tmp/opts"
 	echo "$cmd: $(wc -l <"$tmp/opts") options, $(wc -l <"$tmp/subs") subcommands"
