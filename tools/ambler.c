@@ -4,6 +4,7 @@
 #include "commands.h"
 
 #include "ambler/options.h"
+#include "ambler/ros2.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -69,6 +70,7 @@ int main(int argc, char **argv)
 	}
 	if (!strcmp(argv[1], "--version")) {
 		printf("ambler %s\n", AMBLER_VERSION);
+		printf("ROS 2 bridge: %s\n", amb_ros2_build_info());
 		return CLI_EXIT_OK;
 	}
 	for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++) {

@@ -3,10 +3,12 @@
 #include "cli.h"
 #include "commands.h"
 #include "gaitopts.h"
+#include "ros2opt.h"
 #include "runsetup.h"
 
 #include "ambler/loop.h"
 #include "ambler/record.h"
+#include "ambler/ros2.h"
 
 #include <errno.h>
 #include <math.h>
@@ -46,6 +48,9 @@ static void help(void)
 	    "                       the scheduled time; for tests and previews\n"
 	    "  --priority N         real-time priority (SCHED_FIFO) of the loop, when allowed\n"
 	    "                       (default 50; 0: an ordinary process)\n"
+	    "  --ros2               join the ROS 2 graph over DDS: publish /joint_states and\n"
+	    "                       /diagnostics, take gait parameters from /ambler/* (also\n"
+	    "                       on with a ros2 section in the puppet file; docs/ros2.md)\n"
 	    "  --quiet              no status line or log\n"
 	    "  -h, --help\n\n"
 	    "Keys on a terminal: w t r walk, trot, run (with the speed of the\n"
@@ -162,6 +167,8 @@ struct run {
 	struct run_setup rs;
 	struct amb_loop *loop;
 	struct amb_recorder *rec;
+	struct amb_ros2 *ros2; /* NULL: not in a ROS 2 graph */
+	char why[96];	       /* why a value was refused */
 	int tty, quiet, handled_interrupts;
 	double shown, rate_t0;
 	unsigned long rate_c0;
@@ -186,15 +193,25 @@ static void advance(void *ctx, struct amb_synth *synth, double gait_t)
 	}
 }
 
-static void live_change(struct run *r, const char *name, double delta, int absolute, double t)
+/*
+ * A live change, from a key or from ROS 2: relative steps are clamped to the
+ * parameter's range; an absolute value outside it (or not a number) is
+ * refused. @return NULL, or why it was refused.
+ */
+static const char *live_change(struct run *r, const char *name, double delta, int absolute,
+			       double t)
 {
 	struct amb_synth *s = r->g.synth;
 	int p = amb_synth_param_find(s, name);
 	double lo, hi, v;
 	char detail[96]; /* the ring keeps what fits */
 	if (p < 0)
-		return;
+		return "the motion library has no such parameter";
 	amb_synth_param_range(s, p, &lo, &hi);
+	if (absolute && !(delta >= lo && delta <= hi)) {
+		snprintf(r->why, sizeof r->why, "%s: expected %g..%g", name, lo, hi);
+		return r->why;
+	}
 	v = absolute ? delta : amb_synth_target(s, p) + delta;
 	if (p == AMB_P_SPEED_MULT && !absolute)
 		v = amb_synth_target(s, p) * (delta > 0 ? 1.1 : 1 / 1.1);
@@ -204,7 +221,40 @@ static void live_change(struct run *r, const char *name, double delta, int absol
 		snprintf(detail, sizeof detail, "%s=%g/%g", name, v,
 			 p == AMB_P_GAIT || absolute ? 1.5 : 1.0);
 		amb_loop_note(r->loop, t, -1, AMB_EV_PARAM, v, detail);
+		return NULL;
 	}
+	return "refused by the synthesizer";
+}
+
+/*
+ * A preset, live: its gait, speed and periods, and with traits also the
+ * rest of it (weight, age, ...). @return NULL, or why a value was refused.
+ */
+static const char *live_preset(struct run *r, const struct amb_preset *pr, int traits, double t)
+{
+	const char *why = NULL;
+	for (int i = 0; i < pr->n; i++) {
+		const char *refused;
+		double v;
+		if (!strcmp(pr->key[i], "speed")) {
+			if (traits) {
+				refused = live_change(r, "speed", !strcmp(pr->value[i], "locked"), 1, t);
+				why = why ? why : refused;
+			}
+			continue;
+		}
+		if (!traits && strcmp(pr->key[i], "gait") && strcmp(pr->key[i], "speed-multiplier") &&
+		    strncmp(pr->key[i], "period-", 7))
+			continue;
+		if (!strcmp(pr->key[i], "gait"))
+			v = amb_gait_from_name(pr->value[i]) >= 0 ? amb_gait_from_name(pr->value[i])
+								  : atof(pr->value[i]);
+		else if (cli_parse_double(pr->value[i], &v) < 0)
+			continue;
+		refused = live_change(r, pr->key[i], v, 1, t);
+		why = why ? why : refused;
+	}
+	return why;
 }
 
 /*
@@ -215,21 +265,23 @@ static void live_change(struct run *r, const char *name, double delta, int absol
 static void live_gait(struct run *r, int gait, double t)
 {
 	const struct amb_preset *pr = amb_puppet_preset(&r->rs.puppet, amb_gait_name(gait));
-	if (!pr) {
+	if (!pr)
 		live_change(r, "gait", gait, 1, t);
-		return;
-	}
-	for (int i = 0; i < pr->n; i++) {
-		double v;
-		if (strcmp(pr->key[i], "gait") && strcmp(pr->key[i], "speed-multiplier") &&
-		    strncmp(pr->key[i], "period-", 7))
-			continue;
-		if (!strcmp(pr->key[i], "gait"))
-			v = amb_gait_from_name(pr->value[i]) >= 0 ? amb_gait_from_name(pr->value[i])
-								  : atof(pr->value[i]);
-		else if (cli_parse_double(pr->value[i], &v) < 0)
-			continue;
-		live_change(r, pr->key[i], v, 1, t);
+	else
+		live_preset(r, pr, 0, t);
+}
+
+/* Values from the ROS 2 graph take the keys' way in; refused ones go back to /diagnostics. */
+static void ros2_poll(struct run *r, double t)
+{
+	struct amb_ros2_param c;
+	while (amb_ros2_take(r->ros2, &c)) {
+		const struct amb_preset *pr = amb_puppet_preset(&r->rs.puppet, c.text);
+		const char *why = !c.is_text ? live_change(r, c.name, c.value, 1, t)
+				  : pr	     ? live_preset(r, pr, 1, t)
+					     : "the puppet has no preset of that name";
+		if (why)
+			amb_ros2_refuse(r->ros2, &c, why);
 	}
 }
 
@@ -298,6 +350,8 @@ static void drain(struct run *r)
 	while (amb_event_pop(ring, &ev)) {
 		if (r->rec)
 			amb_recorder_event(r->rec, &ev);
+		if (r->ros2)
+			amb_ros2_event(r->ros2, &ev);
 		if (!r->quiet && (ev.kind == AMB_EV_FAULT_TIMEOUT ||
 				  ev.kind == AMB_EV_FAULT_HWERR || ev.kind == AMB_EV_FAULT_BUS)) {
 			char line[PRINTER_LINE];
@@ -324,6 +378,10 @@ static int hook(void *ctx, struct amb_loop *l, double t)
 		amb_loop_stop(l);
 	}
 	drain(r);
+	if (r->ros2) {
+		amb_ros2_cycle(r->ros2, t, &st);
+		ros2_poll(r, t);
+	}
 	if (interrupts > r->handled_interrupts) {
 		r->handled_interrupts = interrupts;
 		if (interrupts >= 2)
@@ -391,6 +449,7 @@ int cmd_run(int argc, char **argv)
 	    {"no-realtime", no_argument, NULL, 'N'},
 	    {"quiet", no_argument, NULL, 'q'},
 	    {"priority", required_argument, NULL, 'p'},
+	    {"ros2", no_argument, NULL, 'D'},
 	    {"help", no_argument, NULL, 'h'},
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
@@ -402,7 +461,7 @@ int cmd_run(int argc, char **argv)
 	struct amb_diag d = {0};
 	struct termios saved;
 	const char *record = NULL, *preset = NULL;
-	int opt, rc, realtime = 1, have_termios = 0, n_gait = 0, priority = 50;
+	int opt, rc, realtime = 1, have_termios = 0, n_gait = 0, priority = 50, ros2 = 0;
 	double duration = 10;
 	struct {
 		int opt;
@@ -464,6 +523,9 @@ int cmd_run(int argc, char **argv)
 			break;
 		case 'q':
 			r.quiet = 1;
+			break;
+		case 'D':
+			ros2 = 1;
 			break;
 		case 'p': {
 			long n;
@@ -531,6 +593,10 @@ int cmd_run(int argc, char **argv)
 			goto out;
 		}
 	}
+	if ((ros2 || r.rs.puppet.ros2.line) &&
+	    (rc = run_ros2_open(&r.rs.puppet, amb_loop_period(r.loop), &r.ros2)) != 0)
+		goto out;
+	rc = CLI_EXIT_IO;
 	if (amb_loop_begin(r.loop, &d) < 0) {
 		cli_diag(&d);
 		goto out;
@@ -621,6 +687,7 @@ out:
 		cli_error("%s: %s", record, strerror(errno));
 		rc = CLI_EXIT_IO;
 	}
+	amb_ros2_close(r.ros2);
 	amb_loop_free(r.loop);
 	run_close(&r.rs);
 	gaitopts_free(&r.g);

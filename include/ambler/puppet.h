@@ -93,6 +93,13 @@ struct amb_puppet {
 	char default_preset[AMB_NAME_MAX]; /**< preset to start from, "" for none */
 	int default_preset_line;
 	int rate_line, read_every_line; /**< lines of rate_hz and read_every, 0 when not given */
+	/** The ros2 section: join a ROS 2 graph (ros2.h). */
+	struct {
+		int line;		/**< 0: the file has no ros2 section */
+		int domain_id;		/**< ROS domain id, when domain_line is not 0 */
+		int domain_line;	/**< 0: not given (ROS_DOMAIN_ID, else 0) */
+		double joint_states_hz; /**< 0: not given */
+	} ros2;
 };
 
 /**

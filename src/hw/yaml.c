@@ -322,6 +322,28 @@ static int presets_pair(struct reader *r, const char *key, yaml_node_t *v, void 
 	return each_pair(r, pr->name, v, preset_pair, pr);
 }
 
+static int ros2_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg)
+{
+	struct amb_puppet *p = r->p;
+	long n;
+	(void)arg;
+	if (!strcmp(key, "domain_id")) {
+		if (get_int(r, "ros2.domain_id", v, 0, 232, &n) < 0)
+			return -1;
+		p->ros2.domain_id = (int)n;
+		p->ros2.domain_line = line_of(v);
+		return 0;
+	}
+	if (!strcmp(key, "joint_states_hz")) {
+		if (get_number(r, "ros2.joint_states_hz", v, &p->ros2.joint_states_hz) < 0)
+			return -1;
+		if (!(p->ros2.joint_states_hz >= 0.1 && p->ros2.joint_states_hz <= 1000))
+			return fail(r, v, "ros2.joint_states_hz: expected 0.1..1000 Hz");
+		return 0;
+	}
+	return 1;
+}
+
 struct top_arg {
 	yaml_node_t *servos, *defaults;
 	int have_bus;
@@ -387,6 +409,12 @@ static int top_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg
 		return each_pair(r, "rest_pose", v, rest_pair, NULL);
 	if (!strcmp(key, "presets"))
 		return each_pair(r, "presets", v, presets_pair, NULL);
+	if (!strcmp(key, "ros2")) {
+		p->ros2.line = line_of(v);
+		if (v->type == YAML_SCALAR_NODE && !v->data.scalar.length)
+			return 0; /* "ros2:" alone: on, with the defaults */
+		return each_pair(r, "ros2", v, ros2_pair, NULL);
+	}
 	if (!strcmp(key, "servo_defaults")) {
 		if (v->type != YAML_MAPPING_NODE)
 			return fail(r, v, "servo_defaults: expected a mapping");
