@@ -15,6 +15,9 @@ if(TARGET gen-motions)
 endif()
 
 file(GLOB AMBLER_TESTS CONFIGURE_DEPENDS test-*.c)
+if(NOT AMBLER_HAVE_ROS2)
+  list(FILTER AMBLER_TESTS EXCLUDE REGEX "/test-ros2\\.c$")
+endif()
 foreach(src IN LISTS AMBLER_TESTS)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -64,3 +67,9 @@ endfunction()
 ambler_count_heap(test-synth)
 # The control loop test proves the same for the loop and the recorder once begun.
 ambler_count_heap(test-loop)
+
+# DDS discovery over loopback unicast for the tests that join a ROS 2 graph.
+if(AMBLER_HAVE_ROS2)
+  set_tests_properties(test-ros2 test-loop PROPERTIES ENVIRONMENT
+    "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml")
+endif()
