@@ -17,7 +17,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
+#if AMBLER_HAVE_ROS2
+#include "ambler/ros2.h"
+#include "ros2_interfaces.h"
+
+#include <dds/dds.h>
+#endif
 
 /* Servos that reach last cycle's goal, and misbehave on request. */
 struct fake {
@@ -563,6 +571,94 @@ static void fixed_rate_run(void **state)
 	rig_down(&r);
 }
 
+#if AMBLER_HAVE_ROS2
+/*
+ * The same with the ROS 2 bridge on: every cycle hands the status and the
+ * events over and takes what a DDS peer sent, one value of it refused. The
+ * counter sees every heap call of ambler's own code on either side; Cyclone
+ * DDS allocates inside its library, on the bridge's thread and its own,
+ * never on the loop's, which makes no DDS call.
+ */
+static void no_heap_allocation_with_the_ros2_bridge(void **state)
+{
+	struct rig r;
+	struct amb_diag d = {0};
+	struct amb_loop_status st;
+	struct amb_recorder *rec;
+	struct amb_ros2 *bridge;
+	struct amb_ros2_config bc = {.domain_id = 10 + (int)(getpid() % 220), .joint_states_hz = 50};
+	struct amb_ros2_param param;
+	struct timespec nap = {0, 1000000L};
+	dds_entity_t peer, topic, writer;
+	char csv[300], ev[300];
+	const char *dir = tu_tmpdir();
+	long before, cycles = 0;
+	int taken = 0, refused = 0;
+	(void)state;
+	snprintf(csv, sizeof csv, "%s/run.csv", dir);
+	snprintf(ev, sizeof ev, "%s/run.events.csv", dir);
+	rig_up(&r, AMB_FAULT_REST, 4.0);
+	r.f.silent_from[5] = 350;
+	rec = amb_recorder_open(csv, ev, &r.p, &d);
+	assert_non_null(rec);
+	bridge = amb_ros2_open(&bc, &r.p, &d);
+	assert_non_null(bridge);
+	/* a peer that sends three weights once it found the bridge's reader */
+	peer = dds_create_participant((dds_domainid_t)bc.domain_id, NULL, NULL);
+	assert_true(peer > 0);
+	topic = dds_create_topic(peer, &std_msgs_msg_dds__Float64__desc, "rt/ambler/weight", NULL,
+				 NULL);
+	writer = dds_create_writer(peer, topic, NULL, NULL);
+	assert_true(writer > 0);
+	for (int i = 0; i < 10000; i++) {
+		dds_publication_matched_status_t ms;
+		assert_int_equal(dds_get_publication_matched_status(writer, &ms), 0);
+		if (ms.current_count > 0)
+			break;
+		nanosleep(&nap, NULL);
+	}
+	assert_int_equal(amb_loop_begin(r.loop, &d), 0);
+	before = tu_heap_calls;
+	while (amb_loop_cycle(r.loop, cycles * 0.01) != AMB_LOOP_DONE && cycles < 5000) {
+		struct amb_event e;
+		amb_loop_status(r.loop, &st);
+		assert_int_equal(
+		    amb_recorder_row(rec, cycles * 0.01, st.goal, st.present, st.present_ok), 0);
+		while (amb_event_pop(amb_loop_events(r.loop), &e)) {
+			assert_int_equal(amb_recorder_event(rec, &e), 0);
+			amb_ros2_event(bridge, &e);
+		}
+		amb_ros2_cycle(bridge, cycles * 0.01, &st);
+		while (amb_ros2_take(bridge, &param)) {
+			taken++;
+			if (param.value > 50) {
+				amb_ros2_refuse(bridge, &param, "weight: expected -50..50");
+				refused++;
+			} else {
+				amb_synth_set(r.synth, AMB_P_TRAIT, param.value, 0.5);
+			}
+		}
+		if (cycles == 100) {
+			for (int k = 0; k < 3; k++) {
+				std_msgs_msg_dds__Float64_ m = {.data = k == 2 ? 99 : 10 * k};
+				assert_int_equal(dds_write(writer, &m), 0);
+			}
+		}
+		nanosleep(&nap, NULL); /* time for DDS to carry them */
+		cycles++;
+	}
+	assert_int_equal(tu_heap_calls, before);
+	assert_true(cycles > 300);
+	assert_int_equal(taken, 3);
+	assert_int_equal(refused, 1);
+	assert_int_equal(amb_ros2_dropped(bridge), 0);
+	dds_delete(peer);
+	amb_ros2_close(bridge);
+	assert_int_equal(amb_recorder_close(rec), 0);
+	rig_down(&r);
+}
+#endif
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -571,6 +667,9 @@ int main(void)
 	    cmocka_unit_test(reads_every_nth_cycle),
 	    cmocka_unit_test(no_heap_allocation_after_begin),
 	    cmocka_unit_test(no_heap_allocation_on_the_simulated_bus),
+#if AMBLER_HAVE_ROS2
+	    cmocka_unit_test(no_heap_allocation_with_the_ros2_bridge),
+#endif
 	    cmocka_unit_test(fault_hold_policy),
 	    cmocka_unit_test(fault_hold_ends_with_the_show),
 	    cmocka_unit_test(fault_rest_policy),
