@@ -245,6 +245,53 @@ static void rejects_with_file_line_and_key(void **state)
 	}
 }
 
+/* The ros2 section (docs/ros2.md): absent, alone, with values, and bad values by line. */
+static void reads_the_ros2_section(void **state)
+{
+	struct amb_diag d = {0};
+	struct amb_puppet *p = parse(small, &d);
+	(void)state;
+	assert_non_null(p);
+	assert_int_equal(p->ros2.line, 0);
+	free(p);
+	p = parse(variant("rate_hz: 50\n", "rate_hz: 50\nros2:\n"), &d);
+	if (!p)
+		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
+	assert_true(p->ros2.line > 0);
+	assert_int_equal(p->ros2.domain_line, 0);
+	assert_true(p->ros2.joint_states_hz == 0);
+	free(p);
+	p = parse(variant("rate_hz: 50\n",
+			  "rate_hz: 50\nros2:\n  domain_id: 7\n  joint_states_hz: 25\n"),
+		  &d);
+	if (!p)
+		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
+	assert_int_equal(p->ros2.domain_id, 7);
+	assert_int_equal(p->ros2.domain_line, 6);
+	assert_true(p->ros2.joint_states_hz == 25);
+	free(p);
+	static const struct {
+		const char *with, *msg;
+		int line;
+	} bad[] = {
+	    {"rate_hz: 50\nros2:\n  domain_id: 233\n", "ros2.domain_id", 6},
+	    {"rate_hz: 50\nros2:\n  domain_id: one\n", "ros2.domain_id", 6},
+	    {"rate_hz: 50\nros2:\n  joint_states_hz: 0\n",
+	     "ros2.joint_states_hz: expected 0.1..1000 Hz", 6},
+	    {"rate_hz: 50\nros2: {domain: 3}\n", "ros2: unknown key 'domain'", 5},
+	    {"rate_hz: 50\nros2: on\n", "ros2: expected a mapping", 5},
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		memset(&d, 0, sizeof d);
+		p = parse(variant("rate_hz: 50\n", bad[i].with), &d);
+		if (p)
+			fail_msg("case %zu loaded", i);
+		if (!strstr(d.msg, bad[i].msg) || d.line != bad[i].line)
+			fail_msg("case %zu: got %d: %s; want line %d '%s'", i, d.line, d.msg,
+				 bad[i].line, bad[i].msg);
+	}
+}
+
 static void failure_loads_nothing(void **state)
 {
 	struct amb_diag d = {0};
@@ -298,6 +345,7 @@ int main(void)
 	    cmocka_unit_test(loads_the_shipped_horse),
 	    cmocka_unit_test(shipped_limits_hold_the_motion_library),
 	    cmocka_unit_test(rejects_with_file_line_and_key),
+	    cmocka_unit_test(reads_the_ros2_section),
 	    cmocka_unit_test(failure_loads_nothing),
 	    cmocka_unit_test(mix_parser),
 	};
