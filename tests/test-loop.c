@@ -586,7 +586,8 @@ static void no_heap_allocation_with_the_ros2_bridge(void **state)
 	struct amb_loop_status st;
 	struct amb_recorder *rec;
 	struct amb_ros2 *bridge;
-	struct amb_ros2_config bc = {.domain_id = 10 + (int)(getpid() % 220), .joint_states_hz = 50};
+	struct amb_ros2_config bc = {.domain_id = 10 + (int)(getpid() % 220),
+				     .joint_states_hz = 50};
 	struct amb_ros2_param param;
 	struct timespec nap = {0, 1000000L};
 	dds_entity_t peer, topic, writer;

@@ -261,9 +261,9 @@ static void reads_the_ros2_section(void **state)
 	assert_int_equal(p->ros2.domain_line, 0);
 	assert_true(p->ros2.joint_states_hz == 0);
 	free(p);
-	p = parse(variant("rate_hz: 50\n",
-			  "rate_hz: 50\nros2:\n  domain_id: 7\n  joint_states_hz: 25\n"),
-		  &d);
+	p = parse(
+	    variant("rate_hz: 50\n", "rate_hz: 50\nros2:\n  domain_id: 7\n  joint_states_hz: 25\n"),
+	    &d);
 	if (!p)
 		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
 	assert_int_equal(p->ros2.domain_id, 7);

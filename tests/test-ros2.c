@@ -135,15 +135,17 @@ static void take_diagnostics(dds_entity_t reader)
 			heard.last_n_status = (int)m->status._length;
 			heard.servo_levels_ok = 0;
 			for (uint32_t i = 0; i < m->status._length; i++) {
-				const diagnostic_msgs_msg_dds__DiagnosticStatus_ *st = &m->status._buffer[i];
+				const diagnostic_msgs_msg_dds__DiagnosticStatus_ *st =
+				    &m->status._buffer[i];
 				if (i == 0)
-					snprintf(heard.last_first_name, sizeof heard.last_first_name,
-						 "%s", st->name);
+					snprintf(heard.last_first_name,
+						 sizeof heard.last_first_name, "%s", st->name);
 				if (!strncmp(st->name, "ambler: servo ", 14) &&
 				    st->level == diagnostic_msgs_msg_DiagnosticStatus_Constants_OK)
 					heard.servo_levels_ok++;
 				if (!strcmp(st->name, "ambler: parameters") &&
-				    st->level == diagnostic_msgs_msg_DiagnosticStatus_Constants_WARN &&
+				    st->level ==
+					diagnostic_msgs_msg_DiagnosticStatus_Constants_WARN &&
 				    strlen(heard.refusals) + strlen(st->message) + 2 <
 					sizeof heard.refusals) {
 					strcat(heard.refusals, st->message);
@@ -239,7 +241,8 @@ static void check_against_recording(const struct joints *msg, int n_msgs,
 		for (int i = 0; i < j->n; i++)
 			assert_string_equal(j->name[i], puppet.servo[i].label);
 		for (long r = row; r < rec->n_rows && found < 0; r++) {
-			const double *ticks = (goals ? rec->goal : rec->present) + r * rec->n_servos;
+			const double *ticks =
+			    (goals ? rec->goal : rec->present) + r * rec->n_servos;
 			int same = 1;
 			for (int i = 0; i < j->n && same; i++)
 				same = !isnan(ticks[i]) &&
@@ -305,9 +308,9 @@ static void joint_states_and_changes_round_trip(void **state)
 	check_against_recording(heard.goal, heard.n_goals, &rec, 1);
 	/* the same events a key press leaves: the value and its ramp */
 	assert_int_equal(param_events(&rec, "weight=30/1.5"), 1);
-	assert_int_equal(param_events(&rec, "gait=1/1.5"), 1);		    /* preset trot */
+	assert_int_equal(param_events(&rec, "gait=1/1.5"), 1);		     /* preset trot */
 	assert_int_equal(param_events(&rec, "speed-multiplier=0.3/1.5"), 1); /* preset trot */
-	assert_int_equal(param_events(&rec, "weight=0/1.5"), 1);	    /* trot's weight */
+	assert_int_equal(param_events(&rec, "weight=0/1.5"), 1);	     /* trot's weight */
 	amb_recording_release(&rec);
 	/* /diagnostics: every servo and the run, and the limits held */
 	assert_true(heard.n_diag >= 3);
@@ -321,9 +324,9 @@ static void joint_states_and_changes_round_trip(void **state)
 		tu_run(&out, NULL, "%s check %s --puppet %s", AMBLER_TEST_BINARY, path,
 		       AMBLER_TEST_SOURCE_DIR "/config/horse.yaml");
 		assert_non_null(out);
-		for (const char *const *ok = (const char *const[]){"ok    range", "ok    velocity",
-								   "ok    acceleration",
-								   "ok    continuity", NULL};
+		for (const char *const *ok =
+			 (const char *const[]){"ok    range", "ok    velocity",
+					       "ok    acceleration", "ok    continuity", NULL};
 		     *ok; ok++)
 			if (!strstr(out, *ok))
 				fail_msg("ambler check: no '%s' in\n%s", *ok, out);
@@ -371,7 +374,8 @@ static void invalid_values_are_reported_and_ignored(void **state)
 	/* 20 Hz this time */
 	assert_true(heard.n_states >= 60);
 	assert_true(heard.n_states <= 240);
-	assert_non_null(strstr(heard.refusals, "refused /ambler/weight = 500: weight: expected -50..50"));
+	assert_non_null(
+	    strstr(heard.refusals, "refused /ambler/weight = 500: weight: expected -50..50"));
 	assert_non_null(strstr(heard.refusals, "refused /ambler/age = nan: age: expected -50..50"));
 	assert_non_null(strstr(heard.refusals, "refused /ambler/gait = -1: gait: expected 0..2"));
 	assert_non_null(
@@ -390,10 +394,10 @@ static void a_bad_domain_is_a_usage_error(void **state)
 {
 	char *err = NULL;
 	(void)state;
-	assert_int_equal(tu_run(NULL, &err,
-				"ROS_DOMAIN_ID=999 %s run %s --bus sim --ros2 --no-realtime --quiet",
-				AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR "/config/horse.yaml"),
-			 2);
+	assert_int_equal(
+	    tu_run(NULL, &err, "ROS_DOMAIN_ID=999 %s run %s --bus sim --ros2 --no-realtime --quiet",
+		   AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR "/config/horse.yaml"),
+	    2);
 	assert_non_null(strstr(err, "ROS_DOMAIN_ID: '999' is no domain id (0..232)"));
 	free(err);
 }

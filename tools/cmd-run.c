@@ -238,13 +238,14 @@ static const char *live_preset(struct run *r, const struct amb_preset *pr, int t
 		double v;
 		if (!strcmp(pr->key[i], "speed")) {
 			if (traits) {
-				refused = live_change(r, "speed", !strcmp(pr->value[i], "locked"), 1, t);
+				refused =
+				    live_change(r, "speed", !strcmp(pr->value[i], "locked"), 1, t);
 				why = why ? why : refused;
 			}
 			continue;
 		}
-		if (!traits && strcmp(pr->key[i], "gait") && strcmp(pr->key[i], "speed-multiplier") &&
-		    strncmp(pr->key[i], "period-", 7))
+		if (!traits && strcmp(pr->key[i], "gait") &&
+		    strcmp(pr->key[i], "speed-multiplier") && strncmp(pr->key[i], "period-", 7))
 			continue;
 		if (!strcmp(pr->key[i], "gait"))
 			v = amb_gait_from_name(pr->value[i]) >= 0 ? amb_gait_from_name(pr->value[i])

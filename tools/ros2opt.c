@@ -23,8 +23,8 @@ int run_ros2_open(const struct amb_puppet *p, double period_s, struct amb_ros2 *
 		}
 		c.domain_id = (int)id;
 	}
-	c.joint_states_hz = p->ros2.joint_states_hz > 0 ? p->ros2.joint_states_hz
-							: RUN_ROS2_JOINT_STATES_HZ;
+	c.joint_states_hz =
+	    p->ros2.joint_states_hz > 0 ? p->ros2.joint_states_hz : RUN_ROS2_JOINT_STATES_HZ;
 	if (c.joint_states_hz > 1.0 / period_s)
 		c.joint_states_hz = 1.0 / period_s; /* one joint state a cycle at most */
 	*out = amb_ros2_open(&c, p, &d);

@@ -12,8 +12,7 @@ struct amb_ros2 *amb_ros2_open(const struct amb_ros2_config *c, const struct amb
 {
 	(void)c;
 	(void)p;
-	amb_diag_set(d, NULL, 0, AMB_ENOTSUP, "ROS 2 bridge %s",
-		     AMBLER_ROS2_INFO);
+	amb_diag_set(d, NULL, 0, AMB_ENOTSUP, "ROS 2 bridge %s", AMBLER_ROS2_INFO);
 	return NULL;
 }
 

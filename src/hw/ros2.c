@@ -264,8 +264,8 @@ static void publish_diagnostics(struct amb_ros2 *b, const struct timespec *stamp
 		const char *state = amb_loop_state_name(ds->state);
 		s->level = ds->state == AMB_LOOP_HOLD || ds->answered < n
 			       ? diagnostic_msgs_msg_DiagnosticStatus_Constants_ERROR
-		       : ds->faults ? diagnostic_msgs_msg_DiagnosticStatus_Constants_WARN
-				    : diagnostic_msgs_msg_DiagnosticStatus_Constants_OK;
+			   : ds->faults ? diagnostic_msgs_msg_DiagnosticStatus_Constants_WARN
+					: diagnostic_msgs_msg_DiagnosticStatus_Constants_OK;
 		snprintf(t->message, TEXT_MAX, "%s", state ? state : "?");
 		kv_set(t, s, "t_s", "%.3f", ds->t_s);
 		kv_set(t, s, "gait_t_s", "%.3f", ds->gait_t_s);
@@ -284,7 +284,8 @@ static void publish_diagnostics(struct amb_ros2 *b, const struct timespec *stamp
 	if (b->refusals) {
 		const struct refusal *rf = &b->last_refusal;
 		s->level = diagnostic_msgs_msg_DiagnosticStatus_Constants_WARN;
-		snprintf(t->message, TEXT_MAX, "refused %s = %s: %s", rf->topic, rf->value, rf->why);
+		snprintf(t->message, TEXT_MAX, "refused %s = %s: %s", rf->topic, rf->value,
+			 rf->why);
 		kv_set(t, s, "last_topic", "%s", rf->topic);
 		kv_set(t, s, "last_value", "%s", rf->value);
 		kv_set(t, s, "last_reason", "%s", rf->why);
@@ -590,7 +591,8 @@ struct amb_ros2 *amb_ros2_open(const struct amb_ros2_config *c, const struct amb
 		ok = b->float_reader[i] >= 0 && watch(b, b->float_reader[i]) == 0;
 	}
 	if (ok) {
-		b->preset_reader = endpoint(b, &std_msgs_msg_dds__String__desc, "/ambler/preset", 0);
+		b->preset_reader =
+		    endpoint(b, &std_msgs_msg_dds__String__desc, "/ambler/preset", 0);
 		ok = b->preset_reader >= 0 && watch(b, b->preset_reader) == 0;
 	}
 	/* Made here, before the loop asks for real-time priority: it stays ordinary. */
