@@ -40,7 +40,7 @@ struct heard {
 	struct joints state[MSGS_MAX], goal[MSGS_MAX];
 	/* from /diagnostics: the servo statuses of the last array, every parameters message */
 	int last_n_status, servo_levels_ok;
-	char last_first_name[64];
+	char last_first_name[64], last_run_message[64];
 	char refusals[4096];
 };
 
@@ -140,6 +140,9 @@ static void take_diagnostics(dds_entity_t reader)
 				if (i == 0)
 					snprintf(heard.last_first_name,
 						 sizeof heard.last_first_name, "%s", st->name);
+				if (!strcmp(st->name, "ambler: run"))
+					snprintf(heard.last_run_message,
+						 sizeof heard.last_run_message, "%s", st->message);
 				if (!strncmp(st->name, "ambler: servo ", 14) &&
 				    st->level == diagnostic_msgs_msg_DiagnosticStatus_Constants_OK)
 					heard.servo_levels_ok++;
@@ -318,6 +321,7 @@ static void joint_states_and_changes_round_trip(void **state)
 	assert_string_equal(heard.last_first_name, "ambler: servo lf.shoulder");
 	assert_int_equal(heard.servo_levels_ok, puppet.n_servos);
 	assert_string_equal(heard.refusals, "");
+	assert_string_equal(heard.last_run_message, "done"); /* the last word, as the loop ended */
 	/* the limits held through the changes (timing is the machine's load, not judged here) */
 	{
 		char *out = NULL;

@@ -120,6 +120,7 @@ struct amb_ros2 {
 	double period_s, next_joint_t, next_diag_t;
 	/* loop side */
 	struct servo_state servo[N_MAX];
+	int told_done; /* the status of the finished loop was handed over */
 	_Atomic unsigned long dropped;
 	/* rings: loop -> thread (joints, diagnostics, refusals), thread -> loop (params) */
 	struct ring joint_ring, diag_ring, refusal_ring, param_ring;
@@ -418,8 +419,10 @@ void amb_ros2_cycle(struct amb_ros2 *b, double t_s, const struct amb_loop_status
 			put_done(&b->joint_ring);
 		}
 	}
-	if (t_s >= b->next_diag_t) {
+	/* once a second, and the last word when the loop is done */
+	if (t_s >= b->next_diag_t || (st->state == AMB_LOOP_DONE && !b->told_done)) {
 		b->next_diag_t = t_s + 1.0;
+		b->told_done = st->state == AMB_LOOP_DONE;
 		k = put_slot(&b->diag_ring);
 		if (k < 0) {
 			atomic_fetch_add(&b->dropped, 1);
