@@ -7,7 +7,7 @@
 #include "commands.h"
 #include "runsetup.h"
 
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -38,9 +38,11 @@ static int parse_angles(const char *arg, double *out, int max)
 {
 	char buf[512], *tok, *save = NULL;
 	int n = 0;
+	if (strlen(arg) >= sizeof buf)
+		return -1; /* cut short, the last angle would be another number */
 	snprintf(buf, sizeof buf, "%s", arg);
 	for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-		if (n == max || cli_parse_double(tok, &out[n]) < 0)
+		if (n == max || amb_parse_double(tok, &out[n]) < 0)
 			return -1;
 		n++;
 	}
@@ -113,9 +115,11 @@ int cmd_calibrate(int argc, char **argv)
 	    {"bus", required_argument, NULL, 'b'},
 	    {"output", required_argument, NULL, 'o'},
 	    {"sim-offset", required_argument, NULL, 'S'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			      .operand = "PUPPET"};
 	static struct run_setup rs;
 	static struct amb_puppet check;
 	struct run_options ro;
@@ -125,12 +129,11 @@ int cmd_calibrate(int argc, char **argv)
 	double angles[AMB_CALIB_MAX_POINTS];
 	const char *label = NULL, *output = NULL, *path;
 	char *text = NULL, *out = NULL, flow[2048], old[2048];
-	int opt, n_angles = 0, si, n, rc, sim_offset = 0;
+	int opt, n_angles = 0, si, n, rc, sim_offset = 0, have_sim_offset = 0;
 	size_t len, out_len;
 
 	run_options_init(&ro);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'j':
 			label = optarg;
@@ -150,20 +153,16 @@ int cmd_calibrate(int argc, char **argv)
 			break;
 		case 'S': {
 			long v;
-			if (cli_parse_long(optarg, &v) < 0 || v < -4096 || v > 4096)
-				return cli_usage_error("--sim-offset: expected ticks");
+			if (amb_parse_long(optarg, &v) < 0 || v < -4096 || v > 4096)
+				return cli_usage_error("--sim-offset: expected ticks in -4096..4096");
 			sim_offset = (int)v;
+			have_sim_offset = 1;
 			break;
 		}
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error(optind < argc ? "one PUPPET only" : "missing PUPPET");
+	if (opt < 0)
+		return cl.status;
 	if (!label)
 		return cli_usage_error("--joint LABEL is required");
 	path = argv[optind];
@@ -171,9 +170,15 @@ int cmd_calibrate(int argc, char **argv)
 		return CLI_EXIT_DATA;
 	si = find_servo(&rs.puppet, label);
 	if (si < 0) {
-		cli_error("%s: no servo '%s'", path, label);
-		return CLI_EXIT_USAGE;
+		struct cli_list names = {0};
+		for (int i = 0; i < rs.puppet.n_servos; i++)
+			cli_list_add(&names, rs.puppet.servo[i].label);
+		return cli_usage_error("--joint: no servo '%s' in %s (its servos: %s)", label, path,
+				       names.text);
 	}
+	/* the simulator's hand has no place on a real bus */
+	if (have_sim_offset && strcmp(ro.bus ? ro.bus : rs.puppet.port, "sim"))
+		return cli_usage_error("--sim-offset needs the simulated bus");
 	if (!n_angles) {
 		n_angles = rs.puppet.servo[si].calib.n;
 		for (int i = 0; i < n_angles; i++)

@@ -129,13 +129,14 @@ static int parse_edit(int argc, char **argv, struct edit_opts *o)
 	static const struct option longopts[] = {
 	    {"output", required_argument, NULL, 'o'}, {"from", required_argument, NULL, 'f'},
 	    {"factor", required_argument, NULL, 'k'}, {"scale", required_argument, NULL, 's'},
-	    {"help", no_argument, NULL, 'h'},	      {NULL, 0, NULL, 0},
+	    CLI_OPT_HELP,	      {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			      .operand = "input FILE"};
 	int opt;
 	memset(o, 0, sizeof *o);
 	o->scale = 0.1;
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'o':
 			o->out = optarg;
@@ -144,23 +145,18 @@ static int parse_edit(int argc, char **argv, struct edit_opts *o)
 			o->from = optarg;
 			break;
 		case 'k':
-			if (cli_parse_double(optarg, &o->factor) < 0 || !(o->factor > 0))
+			if (amb_parse_double(optarg, &o->factor) < 0 || !(o->factor > 0))
 				return cli_usage_error("--factor: expected a number > 0");
 			o->have_factor = 1;
 			break;
 		case 's':
-			if (cli_parse_double(optarg, &o->scale) < 0 || !(o->scale > 0))
+			if (amb_parse_double(optarg, &o->scale) < 0 || !(o->scale > 0))
 				return cli_usage_error("--scale: expected metres per unit > 0");
 			break;
-		case 'h':
-			help();
-			return -1;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error("%s takes one input file", shape_cmd);
+	if (opt < 0) /* -1: the help was asked for */
+		return cl.status == CLI_EXIT_OK ? -1 : cl.status;
 	o->in = argv[optind];
 	if (!o->out)
 		return cli_usage_error("-o OUT is required");
@@ -229,8 +225,8 @@ static int cmd_edit(int argc, char **argv)
 	if (amb_shape_validate(&s, o.out, &d) < 0) {
 		/* the input was valid, so for scale the factor is to blame */
 		if (!strcmp(shape_cmd, "scale")) {
-			cli_error("--factor %g: %s would not be a valid shape: %s", o.factor, o.out, d.msg);
-			return CLI_EXIT_USAGE;
+			return cli_usage_error("--factor %g: %s would not be a valid shape: %s", o.factor,
+					       o.out, d.msg);
 		}
 		cli_error("%s would not be a valid shape: %s", o.out, d.msg);
 		return CLI_EXIT_DATA;
@@ -243,7 +239,7 @@ static int cmd_import_bvh(int argc, char **argv)
 	static const struct option longopts[] = {
 	    {"output", required_argument, NULL, 'o'}, {"map", required_argument, NULL, 'm'},
 	    {"frame", required_argument, NULL, 'f'},  {"name", required_argument, NULL, 'n'},
-	    {"help", no_argument, NULL, 'h'},	      {NULL, 0, NULL, 0},
+	    CLI_OPT_HELP,	      {NULL, 0, NULL, 0},
 	};
 	const char *out = NULL, *map_path = NULL, *name = "bvh";
 	struct amb_bvh_map map;
@@ -252,8 +248,9 @@ static int cmd_import_bvh(int argc, char **argv)
 	struct amb_bvh *b;
 	long frame = -1;
 	int opt, rc;
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			      .operand = "BVH file"};
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'o':
 			out = optarg;
@@ -262,23 +259,18 @@ static int cmd_import_bvh(int argc, char **argv)
 			map_path = optarg;
 			break;
 		case 'f':
-			if (cli_parse_long(optarg, &frame) < 0 || frame < 0 || frame > 100000000)
-				return cli_usage_error("--frame: expected a frame number >= 0");
+			if (amb_parse_long(optarg, &frame) < 0 || frame < 0 || frame > 100000000)
+				return cli_usage_error("--frame: expected a frame number in 0..100000000");
 			break;
 		case 'n':
 			if (!*optarg || strlen(optarg) >= sizeof s.name || strpbrk(optarg, " \t/"))
 				return cli_usage_error("--name: one word without '/'");
 			name = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error("import-bvh takes one BVH file");
+	if (opt < 0)
+		return cl.status;
 	if (!out)
 		return cli_usage_error("-o OUT is required");
 	rc = bvhopt_map(map_path, &map);
@@ -290,9 +282,9 @@ static int cmd_import_bvh(int argc, char **argv)
 		return CLI_EXIT_DATA;
 	}
 	if (frame >= amb_bvh_frames(b)) {
-		cli_error("--frame %ld: the file has %d frames", frame, amb_bvh_frames(b));
+		rc = amb_bvh_frames(b);
 		amb_bvh_free(b);
-		return CLI_EXIT_USAGE;
+		return cli_usage_error("--frame %ld: the file has %d frames (0..%d)", frame, rc, rc - 1);
 	}
 	rc = amb_bvh_shape(b, &map, (int)frame, map_path ? map_path : "quadruped.map", &s, &d);
 	amb_bvh_free(b);

@@ -3,6 +3,8 @@
 
 #include "cli.h"
 
+#include "ambler/text.h"
+
 #include <errno.h>
 #include <stdlib.h>
 
@@ -16,7 +18,7 @@ int run_ros2_open(const struct amb_puppet *p, double period_s, struct amb_ros2 *
 	} else if (env && *env) {
 		/* as ROS 2 reads it: a domain id, nothing else */
 		long id;
-		if (cli_parse_long(env, &id) < 0 || id < 0 || id > AMB_ROS2_DOMAIN_MAX) {
+		if (amb_parse_long(env, &id) < 0 || id < 0 || id > AMB_ROS2_DOMAIN_MAX) {
 			cli_error("ROS_DOMAIN_ID: '%s' is no domain id (0..%d)", env,
 				  AMB_ROS2_DOMAIN_MAX);
 			return CLI_EXIT_USAGE;
