@@ -33,7 +33,7 @@ keys and repeated keys are errors.
 	transport). Default sim.
 
 *bus.baud*
-	Bits per second (default 1000000).
+	Bits per second, 1200..20000000 (default 1000000).
 
 *rate\_hz*
 	Control rate, 1..2000 (default 100).
@@ -64,6 +64,12 @@ keys and repeated keys are errors.
 
 *servos*
 	List of 1..32 servos (required).
+
+*ros2*
+	Join a ROS 2 graph when *ambler run* plays the puppet (as *--ros2*):
+	*domain\_id* 0..232 (else the environment's ROS\_DOMAIN\_ID, else 0),
+	*joint\_states\_hz* 0.1..1000, at most the control rate (default 50).
+	ros2: alone turns it on with the defaults. Default: off.
 
 # SERVOS
 

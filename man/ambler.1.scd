@@ -30,7 +30,8 @@ chain, which speaks the same bytes.
 	says the same). Alone: list the commands. Every command takes it.
 
 *--version*
-	Print the version (*ambler --version*).
+	Print the version, and whether the ROS 2 bridge was built in
+	(*ambler --version*).
 
 # COMMANDS
 
@@ -80,6 +81,16 @@ pose. Ctrl-C stops softly; a second Ctrl-C switches torque off at once.
 *--priority* _N_
 	Real-time priority (SCHED\_FIFO) of the loop, when allowed (default 50;
 	0: an ordinary process).
+
+*--ros2*
+	Join the ROS 2 graph over DDS (Cyclone DDS, no ROS installation
+	needed): publish /joint_states, /ambler/joint\_goals and /diagnostics,
+	and take gait parameters from /ambler/gait, /ambler/weight, /ambler/age,
+	/ambler/speed\_multiplier and /ambler/preset, checked and ramped as the
+	keys are. Also on with a ros2 section in the puppet file
+	(*ambler-puppet*(5)); the domain id is the file's, else ROS\_DOMAIN\_ID,
+	else 0. A usage error when ambler was built without Cyclone DDS
+	(*ambler --version* says whether it was).
 
 *--quiet*
 	No status line or log.
@@ -507,6 +518,10 @@ what is valid.
 *AMBLER\_DATA\_DIR*
 	A data directory searched first: its motions/, shapes/ and maps/ stand
 	in for the shipped ones, each on its own.
+
+*ROS\_DOMAIN\_ID*
+	The ROS 2 domain of *ambler run --ros2* when the puppet file gives
+	none, 0..232 (default 0).
 
 # FILES
 

@@ -58,7 +58,7 @@ fi
 
 dpkg-deb -x "$deb" "$tmp/root"
 version=$(dpkg-deb -f "$deb" Version)
-[ "$("$tmp/root/usr/bin/ambler" --version)" = "ambler $version" ] ||
+[ "$("$tmp/root/usr/bin/ambler" --version | head -n 1)" = "ambler $version" ] ||
 	fail "the packaged ambler --version does not say ambler $version"
 
 # Depends: one package per library loaded, nothing more.
