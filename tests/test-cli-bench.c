@@ -2,8 +2,78 @@
 /* `ambler bench` end to end: every documented section can be run. */
 #include "testutil.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The value of "key" in bench --json output; fails the test when it is missing. */
+static double json_value(const char *out, const char *key)
+{
+	char pat[96];
+	const char *at;
+	snprintf(pat, sizeof pat, "\"%s\": ", key);
+	at = strstr(out, pat);
+	if (!at)
+		fail_msg("bench --json lacks \"%s\"", key);
+	return strtod(at + strlen(pat), NULL);
+}
+
+/* A rate or ratio: present, finite and positive (no timing is asserted). */
+static void assert_positive(const char *out, const char *key)
+{
+	double v = json_value(out, key);
+	if (!(isfinite(v) && v > 0))
+		fail_msg("\"%s\" is %g, not a positive figure", key, v);
+}
+
+/* Both core baselines are there; the second computes amb_synth's poses. */
+static void test_core_baselines(void **state)
+{
+	static const char *const keys[] = {
+		"baseline_ns", "speedup_changing", "competent_ns_fixed", "competent_ns_changing",
+		"speedup_changing_competent", "speedup_fixed_competent",
+	};
+	char *out = NULL;
+	double ratio;
+	(void)state;
+	assert_int_equal(tu_run(&out, NULL, "%s bench --only core --quick --json", AMBLER_TEST_BINARY), 0);
+	for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+		assert_positive(out, keys[i]);
+	assert_true(json_value(out, "competent_max_diff_deg") <= 1e-9);
+	/* the ratios are what they say: baseline time over ours */
+	ratio = json_value(out, "competent_ns_changing") / json_value(out, "pose_ns_changing");
+	assert_true(fabs(ratio / json_value(out, "speedup_changing_competent") - 1) < 1e-3);
+	free(out);
+}
+
+/* Every bus figure has the plain host's beside it, and their ratio. */
+static void test_bus_baselines(void **state)
+{
+	static const char *const keys[] = {
+		"bus_encode_per_s", "bus_decode_per_s", "bus_cycles_per_s_inproc",
+		"bus_cycles_per_s_pty", "bus_paced_cycles_per_s", "bus_paced_fraction_of_wire",
+		"bus_paced_cycles_per_s_pty", "bus_paced_fraction_of_wire_pty",
+	};
+	char *out = NULL, key[96];
+	(void)state;
+	assert_int_equal(tu_run(&out, NULL, "%s bench --only bus --quick --json", AMBLER_TEST_BINARY), 0);
+	for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+		double ours = json_value(out, keys[i]), plain, ratio;
+		assert_positive(out, keys[i]);
+		snprintf(key, sizeof key, "%s_plain", keys[i]);
+		assert_positive(out, key);
+		plain = json_value(out, key);
+		snprintf(key, sizeof key, "%s_vs_plain", keys[i]);
+		ratio = json_value(out, key);
+		if (!(fabs(ratio * plain / ours - 1) < 1e-3))
+			fail_msg("%s: ratio %g is not %g / %g", key, ratio, ours, plain);
+	}
+	/* a paced run cannot beat the wire it is paced to (a little slack for the clock) */
+	assert_true(json_value(out, "bus_paced_fraction_of_wire_plain") < 1.05);
+	assert_true(json_value(out, "bus_paced_fraction_of_wire") < 1.05);
+	free(out);
+}
 
 /* docs/loop.md documents 'ambler bench --only run': the section is reachable. */
 static void test_run_section(void **state)
@@ -23,6 +93,8 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_run_section),
+		cmocka_unit_test(test_core_baselines),
+		cmocka_unit_test(test_bus_baselines),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -4,6 +4,8 @@
  * servos against the simulated chain, in-process and over a pseudo-terminal,
  * free-running and paced at 1 Mbps. The paced runs are judged against the
  * wire limit worked out from the same run's byte counts and return delays.
+ * Every figure stands beside the same measurement of a plain Protocol 2.0
+ * host written without the library (bench-plain.c), and the ratio.
  */
 #include "bench.h"
 #include "cli.h"
@@ -19,12 +21,79 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#define SERVOS 12
+#define SERVOS BENCH_SERVOS
 #define BAUD 1000000
 
 static double seconds_since(uint64_t t0)
 {
 	return (double)(bench_now_ns() - t0) * 1e-9;
+}
+
+/* The plain host's figure beside ours: KEY_plain and KEY_vs_plain (ours / plain). */
+static void add_plain(struct bench_report *r, const char *key, double ours, double plain,
+		      const char *unit, const char *what)
+{
+	char k[48], label[96];
+	snprintf(k, sizeof k, "%s_plain", key);
+	snprintf(label, sizeof label, "bus: baseline, plain host: %s", what);
+	bench_add(r, k, plain, unit, label);
+	snprintf(k, sizeof k, "%s_vs_plain", key);
+	snprintf(label, sizeof label, "bus: ours / plain host, %s", what);
+	bench_add(r, k, plain > 0 ? ours / plain : 0, "x", label);
+}
+
+/* Sync writes the plain encoder makes in run_s; -1 if its bytes are not the codec's. */
+static double plain_encode_per_s(const uint8_t *ids, const uint8_t *data, const uint8_t *ref,
+				 size_t ref_len, double run_s)
+{
+	uint8_t out[AMB_PACKET_MAX];
+	uint32_t goal[SERVOS];
+	uint64_t t0, n = 0;
+	double dt;
+	for (int i = 0; i < SERVOS; i++)
+		goal[i] = (uint32_t)data[4 * i] | (uint32_t)data[4 * i + 1] << 8 |
+			  (uint32_t)data[4 * i + 2] << 16 | (uint32_t)data[4 * i + 3] << 24;
+	if (plain_sync_write(out, 116, ids, goal, SERVOS) != ref_len || memcmp(out, ref, ref_len))
+		return -1;
+	t0 = bench_now_ns();
+	do {
+		for (int k = 0; k < 1000; k++) {
+			goal[0] = (goal[0] & ~0xFFu) | (uint8_t)k;
+			if (plain_sync_write(out, 116, ids, goal, SERVOS) == 0)
+				return -1;
+		}
+		n += 1000;
+	} while ((dt = seconds_since(t0)) < run_s);
+	return (double)n / dt;
+}
+
+/* Status packets the plain decoder reads in run_s; -1 if it reads them otherwise than the codec. */
+static double plain_decode_per_s(const struct amb_proto *p, const uint8_t *stream, size_t len,
+				 double run_s)
+{
+	static struct amb_packet pkt;
+	struct plain_status st;
+	size_t at = 0, used, pused;
+	uint64_t t0, n = 0;
+	double dt;
+	while (at < len && p->decode_status(stream + at, len - at, -1, &pkt, &used) == 0) {
+		if (plain_status(stream + at, len - at, &pused, &st) || pused != used ||
+		    st.id != pkt.id || st.error != pkt.error || st.nparams != pkt.nparams ||
+		    memcmp(st.params, pkt.params, st.nparams))
+			return -1;
+		at += used;
+	}
+	t0 = bench_now_ns();
+	do {
+		for (int k = 0; k < 100; k++) {
+			at = 0;
+			while (at < len && plain_status(stream + at, len - at, &used, &st) == 0) {
+				at += used;
+				n++;
+			}
+		}
+	} while ((dt = seconds_since(t0)) < run_s);
+	return (double)n / dt;
 }
 
 static int bench_codec(struct bench_report *r, double run_s)
@@ -34,7 +103,8 @@ static int bench_codec(struct bench_report *r, double run_s)
 	static struct amb_packet pkt;
 	size_t len = 0;
 	uint64_t t0, n = 0;
-	double dt;
+	double dt, ours, plain;
+	int out_len;
 
 	for (int i = 0; i < SERVOS; i++) {
 		ids[i] = (uint8_t)(i + 1);
@@ -52,12 +122,18 @@ static int bench_codec(struct bench_report *r, double run_s)
 		}
 		n += 1000;
 	} while ((dt = seconds_since(t0)) < run_s);
-	bench_add(r, "bus_encode_per_s", (double)n / dt, "1/s",
-		  "bus: sync-write packets (12 servos) encoded");
+	ours = (double)n / dt;
+	bench_add(r, "bus_encode_per_s", ours, "1/s", "bus: sync-write packets (12 servos) encoded");
 	/* the baseline: how many of them a 1 Mbps wire carries */
-	bench_add(r, "bus_wire_sync_writes_per_s",
-		  BAUD / 10.0 / amb_proto_sync_write(p, out, sizeof out, 116, 4, ids, data, SERVOS),
-		  "1/s", "bus: baseline, such packets a 1 Mbps wire carries");
+	out_len = amb_proto_sync_write(p, out, sizeof out, 116, 4, ids, data, SERVOS);
+	bench_add(r, "bus_wire_sync_writes_per_s", BAUD / 10.0 / out_len, "1/s",
+		  "bus: baseline, such packets a 1 Mbps wire carries");
+	plain = plain_encode_per_s(ids, data, out, (size_t)out_len, run_s);
+	if (plain < 0) {
+		cli_error("bench: the plain encoder's sync write differs from the codec's");
+		return -1;
+	}
+	add_plain(r, "bus_encode_per_s", ours, plain, "1/s", "sync writes encoded");
 
 	/* a train of 12 present-position status packets, as a sync read brings */
 	for (int i = 0; i < SERVOS; i++) {
@@ -79,7 +155,14 @@ static int bench_codec(struct bench_report *r, double run_s)
 			}
 		}
 	} while ((dt = seconds_since(t0)) < run_s);
-	bench_add(r, "bus_decode_per_s", (double)n / dt, "1/s", "bus: status packets decoded");
+	ours = (double)n / dt;
+	bench_add(r, "bus_decode_per_s", ours, "1/s", "bus: status packets decoded");
+	plain = plain_decode_per_s(p, stream, len, run_s);
+	if (plain < 0) {
+		cli_error("bench: the plain decoder reads the status packets otherwise than the codec");
+		return -1;
+	}
+	add_plain(r, "bus_decode_per_s", ours, plain, "1/s", "status packets decoded");
 	return 0;
 }
 
@@ -116,14 +199,8 @@ static struct amb_bus *bus_on(const char *transport, const char *port, struct am
 	return bus;
 }
 
-struct cycles {
-	double per_s;	/* achieved, wall clock */
-	double wire_s;	/* wire time per cycle: bytes and return delays */
-	int incomplete; /* cycles where not every servo answered */
-};
-
 /* Sync write + positions read, for run_s of wall time. */
-static int run_cycles(struct amb_bus *bus, double run_s, struct cycles *out)
+static int run_cycles(struct amb_bus *bus, double run_s, struct bench_cycles *out)
 {
 	int32_t goal[SERVOS], present[SERVOS];
 	struct amb_bus_totals t0, t1;
@@ -154,39 +231,58 @@ static int run_cycles(struct amb_bus *bus, double run_s, struct cycles *out)
 	return 0;
 }
 
-static int bench_inproc(struct bench_report *r, double run_s)
+/* The plain host on a fresh chain, free-running and paced; its wire time from the first. */
+static int plain_inproc(double run_s, struct bench_cycles *c, struct bench_cycles *paced)
+{
+	struct amb_sim *sim = chain(), *sim_paced = chain();
+	int rc = -1;
+	if (sim && sim_paced && plain_cycles_inproc(sim, 0, run_s, c) == 0 &&
+	    plain_cycles_inproc(sim_paced, 1, run_s, paced) == 0) {
+		paced->wire_s = c->wire_s;
+		rc = c->incomplete || paced->incomplete ? -1 : 0;
+		if (rc)
+			cli_error("bench: the plain host missed answers from the in-process chain");
+	}
+	amb_sim_free(sim);
+	amb_sim_free(sim_paced);
+	return rc;
+}
+
+static int bench_inproc(struct bench_report *r, double run_s, double *plain_wire_s)
 {
 	struct amb_sim *sim = chain();
-	struct amb_bus *bus;
-	struct cycles c;
+	struct amb_bus *bus = NULL;
+	struct bench_cycles c, paced, plain, plain_paced;
+	int rc = -1;
 	if (!sim)
 		return -1;
-	bus = bus_on("sim", NULL, sim, 0);
-	if (!bus || run_cycles(bus, run_s, &c)) {
-		amb_bus_close(bus);
-		amb_sim_free(sim);
-		return -1;
-	}
+	if (!(bus = bus_on("sim", NULL, sim, 0)) || run_cycles(bus, run_s, &c))
+		goto out;
+	amb_bus_close(bus);
+	/* paced: the simulator's clock held to the wall clock */
+	if (!(bus = bus_on("sim", NULL, sim, 1)) || run_cycles(bus, run_s, &paced))
+		goto out;
+	if (plain_inproc(run_s, &plain, &plain_paced))
+		goto out;
+	*plain_wire_s = plain.wire_s;
 	bench_add(r, "bus_cycles_per_s_inproc", c.per_s, "1/s",
 		  "bus: pose + positions cycles, 12 servos, in-process sim");
+	add_plain(r, "bus_cycles_per_s_inproc", c.per_s, plain.per_s, "1/s", "in-process cycles");
 	bench_add(r, "bus_wire_limit_cycles_per_s", 1.0 / c.wire_s, "1/s",
 		  "bus: baseline, that cycle's limit on a 1 Mbps wire");
-	amb_bus_close(bus);
-
-	/* paced: the simulator's clock held to the wall clock */
-	bus = bus_on("sim", NULL, sim, 1);
-	if (!bus || run_cycles(bus, run_s, &c)) {
-		amb_bus_close(bus);
-		amb_sim_free(sim);
-		return -1;
-	}
-	bench_add(r, "bus_paced_cycles_per_s", c.per_s, "1/s",
+	bench_add(r, "bus_paced_cycles_per_s", paced.per_s, "1/s",
 		  "bus: cycles paced at 1 Mbps, in-process");
-	bench_add(r, "bus_paced_fraction_of_wire", c.per_s * c.wire_s, "",
+	add_plain(r, "bus_paced_cycles_per_s", paced.per_s, plain_paced.per_s, "1/s",
+		  "paced in-process cycles");
+	bench_add(r, "bus_paced_fraction_of_wire", paced.per_s * paced.wire_s, "",
 		  "bus: paced in-process / wire limit (target >= 0.9)");
+	add_plain(r, "bus_paced_fraction_of_wire", paced.per_s * paced.wire_s,
+		  plain_paced.per_s * plain_paced.wire_s, "", "paced in-process / wire limit");
+	rc = 0;
+out:
 	amb_bus_close(bus);
 	amb_sim_free(sim);
-	return 0;
+	return rc;
 }
 
 /* The chain in a child process behind a pty; returns the child's pid, or -1. */
@@ -219,29 +315,21 @@ static pid_t serve_in_child(int pace, char *path, size_t cap)
 	return pid;
 }
 
-static int bench_pty(struct bench_report *r, double run_s, int pace)
+/* Cycles through a pty to a chain in a child process: the bus's, then the plain host's. */
+static int pty_cycles(double run_s, int pace, int plain, struct bench_cycles *c)
 {
 	char path[128];
 	pid_t pid = serve_in_child(pace, path, sizeof path);
-	struct amb_bus *bus;
-	struct cycles c;
+	struct amb_bus *bus = NULL;
 	int rc = -1;
 	if (pid < 0)
 		return -1;
-	bus = bus_on("pty", path, NULL, 0);
-	if (bus && run_cycles(bus, run_s, &c) == 0) {
-		if (!pace) {
-			bench_add(r, "bus_cycles_per_s_pty", c.per_s, "1/s",
-				  "bus: pose + positions cycles, 12 servos, over a pty");
-		} else {
-			bench_add(r, "bus_paced_cycles_per_s_pty", c.per_s, "1/s",
-				  "bus: cycles paced at 1 Mbps, over a pty");
-			bench_add(r, "bus_paced_fraction_of_wire_pty", c.per_s * c.wire_s, "",
-				  "bus: paced pty / wire limit");
-		}
-		bench_add(r, pace ? "bus_incomplete_cycles_paced_pty" : "bus_incomplete_cycles_pty",
-			  c.incomplete, "", "bus: answers missed in those cycles (expect 0)");
-		rc = 0;
+	if (plain) {
+		rc = plain_cycles_pty(path, run_s, c);
+		if (rc)
+			cli_error("bench: plain host on %s: %s", path, strerror(errno));
+	} else if ((bus = bus_on("pty", path, NULL, 0))) {
+		rc = run_cycles(bus, run_s, c);
 	}
 	amb_bus_close(bus);
 	kill(pid, SIGTERM);
@@ -249,11 +337,39 @@ static int bench_pty(struct bench_report *r, double run_s, int pace)
 	return rc;
 }
 
+static int bench_pty(struct bench_report *r, double run_s, int pace, double plain_wire_s)
+{
+	struct bench_cycles c, plain;
+	if (pty_cycles(run_s, pace, 0, &c) || pty_cycles(run_s, pace, 1, &plain))
+		return -1;
+	/* the plain host puts the in-process run's bytes on the wire */
+	plain.wire_s = plain_wire_s;
+	if (!pace) {
+		bench_add(r, "bus_cycles_per_s_pty", c.per_s, "1/s",
+			  "bus: pose + positions cycles, 12 servos, over a pty");
+		add_plain(r, "bus_cycles_per_s_pty", c.per_s, plain.per_s, "1/s", "pty cycles");
+	} else {
+		bench_add(r, "bus_paced_cycles_per_s_pty", c.per_s, "1/s",
+			  "bus: cycles paced at 1 Mbps, over a pty");
+		add_plain(r, "bus_paced_cycles_per_s_pty", c.per_s, plain.per_s, "1/s",
+			  "paced pty cycles");
+		bench_add(r, "bus_paced_fraction_of_wire_pty", c.per_s * c.wire_s, "",
+			  "bus: paced pty / wire limit");
+		add_plain(r, "bus_paced_fraction_of_wire_pty", c.per_s * c.wire_s,
+			  plain.per_s * plain.wire_s, "", "paced pty / wire limit");
+	}
+	bench_add(r, pace ? "bus_incomplete_cycles_paced_pty" : "bus_incomplete_cycles_pty",
+		  c.incomplete, "", "bus: answers missed in those cycles (expect 0)");
+	bench_add(r, pace ? "bus_incomplete_paced_pty_plain" : "bus_incomplete_pty_plain",
+		  plain.incomplete, "", "bus: baseline, plain host: answers missed over the pty");
+	return 0;
+}
+
 int bench_bus(struct bench_report *r, int quick)
 {
-	double run_s = quick ? 0.05 : 0.5;
-	if (bench_codec(r, run_s) || bench_inproc(r, run_s) || bench_pty(r, run_s, 0) ||
-	    bench_pty(r, run_s, 1))
+	double run_s = quick ? 0.05 : 0.5, plain_wire_s = 0;
+	if (bench_codec(r, run_s) || bench_inproc(r, run_s, &plain_wire_s) ||
+	    bench_pty(r, run_s, 0, plain_wire_s) || bench_pty(r, run_s, 1, plain_wire_s))
 		return -1;
 	return 0;
 }

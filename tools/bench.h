@@ -3,6 +3,7 @@
 #ifndef AMBLER_BENCH_H
 #define AMBLER_BENCH_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 struct bench_report;
@@ -17,5 +18,35 @@ uint64_t bench_now_ns(void);
 int bench_core(struct bench_report *r, int quick);
 int bench_bus(struct bench_report *r, int quick);
 int bench_run(struct bench_report *r, int quick);
+
+/* The bus section's chain: servos 1..12 (XL430) at 1 Mbps. */
+#define BENCH_SERVOS 12
+
+/* Pose-out/positions-in cycles of the bus section, and of its plain baseline. */
+struct bench_cycles {
+	double per_s;	/* achieved, wall clock */
+	double wire_s;	/* wire time per cycle: bytes and return delays */
+	int incomplete; /* servo answers missed over the run */
+};
+
+/*
+ * A plain Protocol 2.0 host written from the e-manual (bench-plain.c), the
+ * bus figures' baseline: byte-by-byte framing, bitwise CRC, a bare cycle loop.
+ */
+struct plain_status {
+	uint8_t id, error;
+	size_t nparams;
+	uint8_t params[64];
+};
+struct amb_sim;
+size_t plain_sync_write(uint8_t *out, uint16_t addr, const uint8_t *ids, const uint32_t *values,
+			int n);
+size_t plain_fast_sync_read(uint8_t *out, uint16_t addr, const uint8_t *ids, int n);
+/* One status packet from buf[0..len): 0 and *used past it, or -1. */
+int plain_status(const uint8_t *buf, size_t len, size_t *used, struct plain_status *st);
+/* Cycles against the chain in this process (its clock held to the wall clock with pace). */
+int plain_cycles_inproc(struct amb_sim *sim, int pace, double run_s, struct bench_cycles *out);
+/* Cycles against a chain served on the pseudo-terminal at path. */
+int plain_cycles_pty(const char *path, double run_s, struct bench_cycles *out);
 
 #endif

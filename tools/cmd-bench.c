@@ -9,7 +9,7 @@
 #include <string.h>
 #include <time.h>
 
-#define MAX_FIGURES 64
+#define MAX_FIGURES 128
 
 struct bench_report {
 	int n;
