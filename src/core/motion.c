@@ -131,255 +131,274 @@ static int parse_values(struct amb_lines *L, const char *field, double *out, int
 	return 0;
 }
 
+/* What the parser of one motion file has seen so far. */
+struct example_parser {
+	struct amb_lines L;
+	struct amb_example *ex;
+	int seen_joint[AMB_JOINTS];
+	int cur;			   /* joint block open, or -1 */
+	int got_mean, got_cos, got_sin;	   /* for the current joint */
+	int have_gait, have_period, have_harm;
+	int right_mode;			   /* 0 not yet, 1 offset, 2 explicit */
+	int footfall_seen[AMB_LEGS], n_footfalls;
+};
+
+/* The first line: 'ambler-motion 1'. */
+static int parse_magic(struct example_parser *P, const char *key)
+{
+	struct amb_lines *L = &P->L;
+	double v;
+	const char *tok = amb_lines_token(L);
+	if (strcmp(key, FORMAT_MAGIC) != 0)
+		return amb_lines_error(L, AMB_EPARSE, "not an ambler motion file (expected '%s %d' first)",
+				       FORMAT_MAGIC, FORMAT_VERSION);
+	if (!tok || amb_parse_double(tok, &v) < 0 || amb_lines_token(L))
+		return amb_lines_error(L, AMB_EPARSE, "%s: expected a version number", FORMAT_MAGIC);
+	if (v != FORMAT_VERSION)
+		return amb_lines_error(L, AMB_EVERSION, "version %g not supported (this is version %d)", v,
+				       FORMAT_VERSION);
+	return 0;
+}
+
+/* 'mean', 'cos' or 'sin' inside a joint block. */
+static int parse_joint_body(struct example_parser *P, const char *key)
+{
+	struct amb_lines *L = &P->L;
+	struct amb_example *ex = P->ex;
+	int *flag = key[0] == 'm' ? &P->got_mean : key[0] == 'c' ? &P->got_cos : &P->got_sin;
+	char field[64];
+	double *v;
+	int n;
+	if (P->cur < 0)
+		return amb_lines_error(L, AMB_EPARSE, "'%s' outside a joint block", key);
+	snprintf(field, sizeof field, "joint %s: %s", amb_joint_name(P->cur), key);
+	if (*flag)
+		return amb_lines_error(L, AMB_EPARSE, "%s given twice", field);
+	if (!P->have_harm)
+		return amb_lines_error(L, AMB_EPARSE, "%s: 'harmonics' must come before the joints", field);
+	v = key[0] == 'm' ? &ex->joint[P->cur].mean_deg
+	  : key[0] == 'c' ? ex->joint[P->cur].cos_deg : ex->joint[P->cur].sin_deg;
+	n = key[0] == 'm' ? 1 : ex->harmonics;
+	if (parse_values(L, field, v, n) < 0)
+		return -1;
+	for (int k = 0; k < n; k++)
+		if (fabs(v[k]) > AMB_COEF_MAX_DEG)
+			return amb_lines_error(L, AMB_EPARSE, "%s: value %d (%g) is beyond +-%g degrees",
+					       field, k + 1, v[k], AMB_COEF_MAX_DEG);
+	*flag = 1;
+	return 0;
+}
+
+static int parse_gait(struct example_parser *P)
+{
+	const char *tok = amb_lines_token(&P->L);
+	if (P->have_gait)
+		return amb_lines_error(&P->L, AMB_EPARSE, "gait given twice");
+	if (!tok || (P->ex->gait = amb_gait_from_name(tok)) < 0 || amb_lines_token(&P->L))
+		return amb_lines_error(&P->L, AMB_EPARSE, "gait: expected walk, trot or run");
+	P->have_gait = 1;
+	return 0;
+}
+
+static int parse_trait(struct example_parser *P)
+{
+	struct amb_lines *L = &P->L;
+	struct amb_example *ex = P->ex;
+	const char *axis = amb_lines_token(L), *label = amb_lines_token(L);
+	const char *end = amb_lines_token(L);
+	struct amb_trait *t;
+	if (!axis || !label || !end || amb_lines_token(L) || (strcmp(end, "low") && strcmp(end, "high")))
+		return amb_lines_error(L, AMB_EPARSE, "trait: expected 'trait AXIS LABEL low|high'");
+	if (!valid_name(axis) || !valid_name(label))
+		return amb_lines_error(L, AMB_EPARSE, "trait: names use a-z, 0-9, '-', '_' (at most %d chars)",
+				       AMB_NAME_MAX - 1);
+	if (amb_example_trait(ex, axis))
+		return amb_lines_error(L, AMB_EPARSE, "trait: axis '%s' given twice", axis);
+	if (ex->n_traits == AMB_MAX_TRAITS)
+		return amb_lines_error(L, AMB_EPARSE, "trait: at most %d traits", AMB_MAX_TRAITS);
+	t = &ex->traits[ex->n_traits++];
+	snprintf(t->axis, sizeof t->axis, "%s", axis);
+	snprintf(t->label, sizeof t->label, "%s", label);
+	t->high = !strcmp(end, "high");
+	return 0;
+}
+
+static int parse_period(struct example_parser *P)
+{
+	struct amb_example *ex = P->ex;
+	if (P->have_period)
+		return amb_lines_error(&P->L, AMB_EPARSE, "period_s given twice");
+	if (parse_values(&P->L, "period_s", &ex->period_s, 1) < 0)
+		return -1;
+	if (!(ex->period_s >= AMB_PERIOD_MIN_S && ex->period_s <= AMB_PERIOD_MAX_S))
+		return amb_lines_error(&P->L, AMB_EPARSE, "period_s: %g s: must be positive and within %g .. %g s",
+				       ex->period_s, AMB_PERIOD_MIN_S, AMB_PERIOD_MAX_S);
+	P->have_period = 1;
+	return 0;
+}
+
+static int parse_harmonics(struct example_parser *P)
+{
+	double v;
+	if (P->have_harm)
+		return amb_lines_error(&P->L, AMB_EPARSE, "harmonics given twice");
+	if (parse_values(&P->L, "harmonics", &v, 1) < 0)
+		return -1;
+	if (v != floor(v) || v < 1 || v > AMB_MAX_HARMONICS)
+		return amb_lines_error(&P->L, AMB_EPARSE, "harmonics: expected a whole number 1..%d",
+				       AMB_MAX_HARMONICS);
+	P->ex->harmonics = (int)v;
+	P->have_harm = 1;
+	return 0;
+}
+
+static int parse_source(struct example_parser *P)
+{
+	snprintf(P->ex->source, sizeof P->ex->source, "%s", amb_lines_rest(&P->L));
+	return 0;
+}
+
+static int parse_footfall(struct example_parser *P)
+{
+	struct amb_lines *L = &P->L;
+	const char *leg = amb_lines_token(L);
+	double v[2];
+	int l;
+	for (l = 0; l < AMB_LEGS; l++)
+		if (leg && !strcmp(leg, leg_names[l]))
+			break;
+	if (l == AMB_LEGS)
+		return amb_lines_error(L, AMB_EPARSE, "footfall: expected a leg (lf, lh, rf, rh)");
+	if (P->footfall_seen[l])
+		return amb_lines_error(L, AMB_EPARSE, "footfall %s given twice", leg);
+	if (parse_values(L, "footfall", v, 2) < 0)
+		return -1;
+	if (v[0] < 0 || v[0] >= 1 || v[1] <= 0 || v[1] >= 1)
+		return amb_lines_error(L, AMB_EPARSE,
+				       "footfall %s: strike phase must be in [0,1), duty factor in (0,1)", leg);
+	P->ex->footfall[l].strike_phase = v[0];
+	P->ex->footfall[l].duty_factor = v[1];
+	P->footfall_seen[l] = 1;
+	P->n_footfalls++;
+	return 0;
+}
+
+static int parse_right(struct example_parser *P)
+{
+	struct amb_lines *L = &P->L;
+	const char *mode = amb_lines_token(L);
+	if (P->right_mode)
+		return amb_lines_error(L, AMB_EPARSE, "right given twice");
+	if (mode && !strcmp(mode, "offset")) {
+		if (parse_values(L, "right offset", &P->ex->right_offset, 1) < 0)
+			return -1;
+		if (P->ex->right_offset < 0 || P->ex->right_offset >= 1)
+			return amb_lines_error(L, AMB_EPARSE, "right offset: must be in [0,1)");
+		P->right_mode = 1;
+	} else if (mode && !strcmp(mode, "explicit") && !amb_lines_token(L)) {
+		P->right_mode = 2;
+	} else {
+		return amb_lines_error(L, AMB_EPARSE, "right: expected 'offset PHASE' or 'explicit'");
+	}
+	return 0;
+}
+
+/* 'joint NAME' opens a joint block. */
+static int parse_joint(struct example_parser *P)
+{
+	struct amb_lines *L = &P->L;
+	const char *jn = amb_lines_token(L);
+	int j = jn ? amb_joint_from_name(jn) : -1;
+	if (j < 0 || amb_lines_token(L))
+		return amb_lines_error(L, AMB_EPARSE, "joint: expected a joint name such as lf.elbow");
+	if (!P->right_mode)
+		return amb_lines_error(L, AMB_EPARSE,
+				       "joint %s: 'right offset|explicit' must come before the joints", jn);
+	if (P->right_mode == 1 && j >= AMB_SIDE_JOINTS)
+		return amb_lines_error(L, AMB_EINCONSISTENT,
+				       "joint %s: right side is made from the left by 'right offset'", jn);
+	if (P->seen_joint[j])
+		return amb_lines_error(L, AMB_EPARSE, "joint %s given twice", jn);
+	P->seen_joint[j] = 1;
+	P->cur = j;
+	P->got_mean = P->got_cos = P->got_sin = 0;
+	return 0;
+}
+
+static const struct {
+	const char *key;
+	int (*parse)(struct example_parser *P);
+} example_fields[] = {
+	{ "gait", parse_gait },		  { "trait", parse_trait },	{ "period_s", parse_period },
+	{ "harmonics", parse_harmonics }, { "source", parse_source },	{ "footfall", parse_footfall },
+	{ "right", parse_right },	  { "joint", parse_joint },
+};
+
+/* One line after the first. Joint body lines must follow their joint line; anything else closes it. */
+static int parse_line(struct example_parser *P, const char *key)
+{
+	if (!strcmp(key, "mean") || !strcmp(key, "cos") || !strcmp(key, "sin"))
+		return parse_joint_body(P, key);
+	if (P->cur >= 0 && !(P->got_mean && P->got_cos && P->got_sin))
+		return amb_lines_error(&P->L, AMB_EPARSE, "joint %s: missing %s before '%s'",
+				       amb_joint_name(P->cur),
+				       !P->got_mean ? "mean" : !P->got_cos ? "cos" : "sin", key);
+	for (size_t i = 0; i < sizeof example_fields / sizeof example_fields[0]; i++)
+		if (!strcmp(key, example_fields[i].key))
+			return example_fields[i].parse(P);
+	return amb_lines_error(&P->L, AMB_EPARSE, "unknown field '%s'", key);
+}
+
+/* After the last line: everything required is there and consistent. */
+static int check_complete(struct example_parser *P, const char *name, struct amb_diag *d)
+{
+	const char *missing = !P->have_gait ? "gait" : !P->have_period ? "period_s"
+			    : !P->have_harm ? "harmonics" : !P->right_mode ? "right" : NULL;
+	if (P->cur >= 0 && !(P->got_mean && P->got_cos && P->got_sin))
+		return amb_lines_error(&P->L, AMB_EPARSE, "joint %s: missing %s at end of file",
+				       amb_joint_name(P->cur),
+				       !P->got_mean ? "mean" : !P->got_cos ? "cos" : "sin");
+	if (missing)
+		return amb_diag_set(d, name, 0, AMB_EPARSE, "missing field '%s'", missing);
+	for (int j = 0; j < (P->right_mode == 1 ? AMB_SIDE_JOINTS : AMB_JOINTS); j++)
+		if (!P->seen_joint[j])
+			return amb_diag_set(d, name, 0, AMB_EPARSE, "missing joint %s", amb_joint_name(j));
+	if (P->n_footfalls != 0 && P->n_footfalls != AMB_LEGS)
+		return amb_diag_set(d, name, 0, AMB_EINCONSISTENT, "footfall: give all four legs or none");
+	return 0;
+}
+
 int amb_example_parse(const char *text, size_t len, const char *name, struct amb_example *out,
 		      struct amb_diag *d)
 {
-	struct amb_lines L;
-	struct amb_example *ex = calloc(1, sizeof *ex);
-	int seen_joint[AMB_JOINTS] = { 0 };
-	int got_mean = 1, got_cos = 1, got_sin = 1; /* for the current joint */
-	int cur = -1, have_magic = 0, have_gait = 0, have_period = 0, have_harm = 0, right_mode = 0;
-	int footfall_seen[AMB_LEGS] = { 0 }, n_footfalls = 0, rc = -1;
+	struct example_parser P = { .cur = -1, .got_mean = 1, .got_cos = 1, .got_sin = 1 };
 	const char *key;
+	int rc = -1, have_magic = 0;
 
-	if (!ex)
+	if (!(P.ex = calloc(1, sizeof *P.ex)))
 		return amb_diag_set(d, name, 0, ENOMEM, "out of memory");
-	amb_lines_init(&L, text, len, name, d);
-	while ((key = amb_lines_next(&L)) != NULL) {
-		if (!have_magic) {
-			double v;
-			const char *tok = amb_lines_token(&L);
-			if (strcmp(key, FORMAT_MAGIC) != 0) {
-				amb_lines_error(&L, AMB_EPARSE, "not an ambler motion file (expected '%s %d' first)",
-						FORMAT_MAGIC, FORMAT_VERSION);
-				goto out;
-			}
-			if (!tok || amb_parse_double(tok, &v) < 0 || amb_lines_token(&L)) {
-				amb_lines_error(&L, AMB_EPARSE, "%s: expected a version number", FORMAT_MAGIC);
-				goto out;
-			}
-			if (v != FORMAT_VERSION) {
-				amb_lines_error(&L, AMB_EVERSION, "version %g not supported (this is version %d)", v,
-						FORMAT_VERSION);
-				goto out;
-			}
-			have_magic = 1;
-			continue;
-		}
-		/* Joint body lines must follow their joint line; anything else closes it. */
-		if (!strcmp(key, "mean") || !strcmp(key, "cos") || !strcmp(key, "sin")) {
-			int *flag = key[0] == 'm' ? &got_mean : key[0] == 'c' ? &got_cos : &got_sin;
-			char field[64];
-			if (cur < 0) {
-				amb_lines_error(&L, AMB_EPARSE, "'%s' outside a joint block", key);
-				goto out;
-			}
-			snprintf(field, sizeof field, "joint %s: %s", amb_joint_name(cur), key);
-			if (*flag) {
-				amb_lines_error(&L, AMB_EPARSE, "%s given twice", field);
-				goto out;
-			}
-			if (!have_harm) {
-				amb_lines_error(&L, AMB_EPARSE, "%s: 'harmonics' must come before the joints", field);
-				goto out;
-			}
-			{
-				double *v = key[0] == 'm' ? &ex->joint[cur].mean_deg
-					  : key[0] == 'c' ? ex->joint[cur].cos_deg : ex->joint[cur].sin_deg;
-				int n = key[0] == 'm' ? 1 : ex->harmonics;
-				if (parse_values(&L, field, v, n) < 0)
-					goto out;
-				for (int k = 0; k < n; k++)
-					if (fabs(v[k]) > AMB_COEF_MAX_DEG) {
-						amb_lines_error(&L, AMB_EPARSE, "%s: value %d (%g) is beyond +-%g degrees",
-								field, k + 1, v[k], AMB_COEF_MAX_DEG);
-						goto out;
-					}
-			}
-			*flag = 1;
-			continue;
-		}
-		if (cur >= 0 && !(got_mean && got_cos && got_sin)) {
-			amb_lines_error(&L, AMB_EPARSE, "joint %s: missing %s before '%s'", amb_joint_name(cur),
-					!got_mean ? "mean" : !got_cos ? "cos" : "sin", key);
+	amb_lines_init(&P.L, text, len, name, d);
+	while ((key = amb_lines_next(&P.L)) != NULL) {
+		if (have_magic ? parse_line(&P, key) < 0 : parse_magic(&P, key) < 0)
 			goto out;
-		}
-		if (!strcmp(key, "gait")) {
-			const char *tok = amb_lines_token(&L);
-			if (have_gait) {
-				amb_lines_error(&L, AMB_EPARSE, "gait given twice");
-				goto out;
-			}
-			if (!tok || (ex->gait = amb_gait_from_name(tok)) < 0 || amb_lines_token(&L)) {
-				amb_lines_error(&L, AMB_EPARSE, "gait: expected walk, trot or run");
-				goto out;
-			}
-			have_gait = 1;
-		} else if (!strcmp(key, "trait")) {
-			const char *axis = amb_lines_token(&L), *label = amb_lines_token(&L);
-			const char *end = amb_lines_token(&L);
-			struct amb_trait *t;
-			if (!axis || !label || !end || amb_lines_token(&L) ||
-			    (strcmp(end, "low") && strcmp(end, "high"))) {
-				amb_lines_error(&L, AMB_EPARSE, "trait: expected 'trait AXIS LABEL low|high'");
-				goto out;
-			}
-			if (!valid_name(axis) || !valid_name(label)) {
-				amb_lines_error(&L, AMB_EPARSE, "trait: names use a-z, 0-9, '-', '_' (at most %d chars)",
-						AMB_NAME_MAX - 1);
-				goto out;
-			}
-			if (amb_example_trait(ex, axis)) {
-				amb_lines_error(&L, AMB_EPARSE, "trait: axis '%s' given twice", axis);
-				goto out;
-			}
-			if (ex->n_traits == AMB_MAX_TRAITS) {
-				amb_lines_error(&L, AMB_EPARSE, "trait: at most %d traits", AMB_MAX_TRAITS);
-				goto out;
-			}
-			t = &ex->traits[ex->n_traits++];
-			snprintf(t->axis, sizeof t->axis, "%s", axis);
-			snprintf(t->label, sizeof t->label, "%s", label);
-			t->high = !strcmp(end, "high");
-		} else if (!strcmp(key, "period_s")) {
-			if (have_period) {
-				amb_lines_error(&L, AMB_EPARSE, "period_s given twice");
-				goto out;
-			}
-			if (parse_values(&L, "period_s", &ex->period_s, 1) < 0)
-				goto out;
-			if (!(ex->period_s >= AMB_PERIOD_MIN_S && ex->period_s <= AMB_PERIOD_MAX_S)) {
-				amb_lines_error(&L, AMB_EPARSE, "period_s: %g s: must be positive and within %g .. %g s",
-						ex->period_s, AMB_PERIOD_MIN_S, AMB_PERIOD_MAX_S);
-				goto out;
-			}
-			have_period = 1;
-		} else if (!strcmp(key, "harmonics")) {
-			double v;
-			if (have_harm) {
-				amb_lines_error(&L, AMB_EPARSE, "harmonics given twice");
-				goto out;
-			}
-			if (parse_values(&L, "harmonics", &v, 1) < 0)
-				goto out;
-			if (v != floor(v) || v < 1 || v > AMB_MAX_HARMONICS) {
-				amb_lines_error(&L, AMB_EPARSE, "harmonics: expected a whole number 1..%d", AMB_MAX_HARMONICS);
-				goto out;
-			}
-			ex->harmonics = (int)v;
-			have_harm = 1;
-		} else if (!strcmp(key, "source")) {
-			snprintf(ex->source, sizeof ex->source, "%s", amb_lines_rest(&L));
-		} else if (!strcmp(key, "footfall")) {
-			const char *leg = amb_lines_token(&L);
-			double v[2];
-			int l;
-			for (l = 0; l < AMB_LEGS; l++)
-				if (leg && !strcmp(leg, leg_names[l]))
-					break;
-			if (l == AMB_LEGS) {
-				amb_lines_error(&L, AMB_EPARSE, "footfall: expected a leg (lf, lh, rf, rh)");
-				goto out;
-			}
-			if (footfall_seen[l]) {
-				amb_lines_error(&L, AMB_EPARSE, "footfall %s given twice", leg);
-				goto out;
-			}
-			if (parse_values(&L, "footfall", v, 2) < 0)
-				goto out;
-			if (v[0] < 0 || v[0] >= 1 || v[1] <= 0 || v[1] >= 1) {
-				amb_lines_error(&L, AMB_EPARSE, "footfall %s: strike phase must be in [0,1), duty factor in (0,1)",
-						leg);
-				goto out;
-			}
-			ex->footfall[l].strike_phase = v[0];
-			ex->footfall[l].duty_factor = v[1];
-			footfall_seen[l] = 1;
-			n_footfalls++;
-		} else if (!strcmp(key, "right")) {
-			const char *mode = amb_lines_token(&L);
-			if (right_mode) {
-				amb_lines_error(&L, AMB_EPARSE, "right given twice");
-				goto out;
-			}
-			if (mode && !strcmp(mode, "offset")) {
-				if (parse_values(&L, "right offset", &ex->right_offset, 1) < 0)
-					goto out;
-				if (ex->right_offset < 0 || ex->right_offset >= 1) {
-					amb_lines_error(&L, AMB_EPARSE, "right offset: must be in [0,1)");
-					goto out;
-				}
-				right_mode = 1;
-			} else if (mode && !strcmp(mode, "explicit") && !amb_lines_token(&L)) {
-				right_mode = 2;
-			} else {
-				amb_lines_error(&L, AMB_EPARSE, "right: expected 'offset PHASE' or 'explicit'");
-				goto out;
-			}
-		} else if (!strcmp(key, "joint")) {
-			const char *jn = amb_lines_token(&L);
-			int j = jn ? amb_joint_from_name(jn) : -1;
-			if (j < 0 || amb_lines_token(&L)) {
-				amb_lines_error(&L, AMB_EPARSE, "joint: expected a joint name such as lf.elbow");
-				goto out;
-			}
-			if (!right_mode) {
-				amb_lines_error(&L, AMB_EPARSE, "joint %s: 'right offset|explicit' must come before the joints", jn);
-				goto out;
-			}
-			if (right_mode == 1 && j >= AMB_SIDE_JOINTS) {
-				amb_lines_error(&L, AMB_EINCONSISTENT,
-						"joint %s: right side is made from the left by 'right offset'", jn);
-				goto out;
-			}
-			if (seen_joint[j]) {
-				amb_lines_error(&L, AMB_EPARSE, "joint %s given twice", jn);
-				goto out;
-			}
-			seen_joint[j] = 1;
-			cur = j;
-			got_mean = got_cos = got_sin = 0;
-		} else {
-			amb_lines_error(&L, AMB_EPARSE, "unknown field '%s'", key);
-			goto out;
-		}
+		have_magic = 1;
 	}
-	if (L.failed)
+	if (P.L.failed)
 		goto out;
 	if (!have_magic) {
-		amb_diag_set(d, name, 0, AMB_EPARSE, "empty file: expected '%s %d'", FORMAT_MAGIC, FORMAT_VERSION);
+		amb_diag_set(d, name, 0, AMB_EPARSE, "empty file: expected '%s %d'", FORMAT_MAGIC,
+			     FORMAT_VERSION);
 		goto out;
 	}
-	if (cur >= 0 && !(got_mean && got_cos && got_sin)) {
-		amb_lines_error(&L, AMB_EPARSE, "joint %s: missing %s at end of file", amb_joint_name(cur),
-				!got_mean ? "mean" : !got_cos ? "cos" : "sin");
+	if (check_complete(&P, name, d) < 0)
 		goto out;
-	}
-	{
-		const char *missing = !have_gait ? "gait" : !have_period ? "period_s" : !have_harm ? "harmonics"
-				    : !right_mode ? "right" : NULL;
-		if (missing) {
-			amb_diag_set(d, name, 0, AMB_EPARSE, "missing field '%s'", missing);
-			goto out;
-		}
-	}
-	for (int j = 0; j < (right_mode == 1 ? AMB_SIDE_JOINTS : AMB_JOINTS); j++) {
-		if (!seen_joint[j]) {
-			amb_diag_set(d, name, 0, AMB_EPARSE, "missing joint %s", amb_joint_name(j));
-			goto out;
-		}
-	}
-	if (n_footfalls != 0 && n_footfalls != AMB_LEGS) {
-		amb_diag_set(d, name, 0, AMB_EINCONSISTENT, "footfall: give all four legs or none");
-		goto out;
-	}
-	ex->has_footfalls = n_footfalls == AMB_LEGS;
-	if (right_mode == 1)
-		amb_example_mirror_right(ex, ex->right_offset);
-	*out = *ex;
+	P.ex->has_footfalls = P.n_footfalls == AMB_LEGS;
+	if (P.right_mode == 1)
+		amb_example_mirror_right(P.ex, P.ex->right_offset);
+	*out = *P.ex;
 	rc = 0;
 out:
-	free(ex);
+	free(P.ex);
 	return rc;
 }
 
