@@ -346,16 +346,181 @@ static void reset_servo(struct amb_sim *sim, struct sim_servo *s, int id, int ke
 	sim_servo_written(sim, s, s->model->regs.id.addr, s->model->regs.id.size);
 }
 
+/* One instruction packet as the chain works through it. */
+struct packet_job {
+	const struct amb_packet *pkt;
+	int unicast, dxl2;
+	int fast;	   /* a fast sync read: one reply packet for all */
+	uint16_t fast_len; /* the bytes each servo's piece of it carries */
+	/* reboots and factory resets, done once every reply is out */
+	struct sim_servo *after[SIM_IDS];
+	int after_kind[SIM_IDS], nafter;
+};
+
+/* A request the servo could not parse: only the addressed servo complains, and only if it answers at all. */
+static int refuse_request(struct amb_sim *sim, const struct packet_job *job, struct sim_servo *s,
+			  int id, unsigned level, struct sim_reply *r)
+{
+	if (!job->unicast || job->pkt->id != id || level < 2)
+		return 0;
+	if (errno == AMB_ENOTSUP)
+		r->error = job->dxl2 ? AMB_DXL2_ERR_INSTRUCTION : AMB_DXL1_ERR_INSTRUCTION;
+	else
+		r->error = job->dxl2 ? AMB_DXL2_ERR_LENGTH : AMB_DXL1_ERR_RANGE;
+	r->error = status_error(sim, s, r->error);
+	return 1;
+}
+
+static void answer_ping(struct amb_sim *sim, const struct packet_job *job, struct sim_servo *s,
+			struct sim_reply *r)
+{
+	uint16_t num;
+	if (!job->dxl2)
+		return;
+	num = (uint16_t)sim_reg_get(sim, s, s->model->regs.model_number);
+	r->data[0] = (uint8_t)(num & 0xFF);
+	r->data[1] = (uint8_t)(num >> 8);
+	r->data[2] = (uint8_t)sim_reg_get(sim, s, s->model->regs.firmware);
+	r->n = 3;
+}
+
+/* Read, sync read, bulk read, fast sync read: the control-table bytes into the reply. */
+static int answer_read(struct packet_job *job, struct sim_servo *s, const struct amb_request *req,
+		       unsigned level, struct sim_reply *r)
+{
+	if (req->instr != AMB_INST_READ)
+		r->order = req->index;
+	if (req->len == 0 || req->addr + req->len > s->model->ctl_size || req->len > SIM_CTL_MAX) {
+		r->error = job->dxl2 ? AMB_DXL2_ERR_RANGE : AMB_DXL1_ERR_RANGE;
+	} else {
+		memcpy(r->data, s->ctl + req->addr, req->len);
+		r->n = req->len;
+	}
+	if (job->fast)
+		job->fast_len = req->len;
+	return level >= 1 && (job->unicast || req->instr != AMB_INST_READ);
+}
+
+static void reg_write(struct amb_sim *sim, const struct packet_job *job, struct sim_servo *s,
+		      const struct amb_request *req, struct sim_reply *r)
+{
+	r->error = sim_servo_check_write(sim, s, req->addr, req->data, req->len);
+	if (!r->error && req->len > SIM_REG_WRITE_MAX)
+		r->error = job->dxl2 ? AMB_DXL2_ERR_LENGTH : AMB_DXL1_ERR_RANGE;
+	if (!r->error) {
+		s->reg_pending = 1;
+		s->reg_addr = req->addr;
+		s->reg_len = req->len;
+		memcpy(s->reg_data, req->data, req->len);
+	}
+}
+
+static void action(struct amb_sim *sim, const struct packet_job *job, struct sim_servo *s,
+		   struct sim_reply *r)
+{
+	if (s->reg_pending) {
+		s->reg_pending = 0;
+		apply_write(sim, s, s->reg_addr, s->reg_data, s->reg_len, NULL);
+	} else if (!sim_is_feetech(sim)) {
+		/* Action without Reg Write: an instruction error (e-manual) */
+		r->error = job->dxl2 ? AMB_DXL2_ERR_INSTRUCTION : AMB_DXL1_ERR_INSTRUCTION;
+	}
+}
+
+/* Carry out one servo's request into r. @return 1 when the servo answers. */
+static int execute(struct amb_sim *sim, struct packet_job *job, struct sim_servo *s,
+		   const struct amb_request *req, unsigned level, struct sim_reply *r)
+{
+	/* the replies that depend on the status return level */
+	int acknowledged = job->unicast && level >= 2;
+	switch (req->instr) {
+	case AMB_INST_PING:
+		answer_ping(sim, job, s, r);
+		return 1; /* a ping is always answered, broadcast or not */
+	case AMB_INST_READ:
+	case AMB_INST_SYNC_READ:
+	case AMB_INST_BULK_READ:
+	case AMB_INST_FAST_SYNC_READ:
+		return answer_read(job, s, req, level, r);
+	case AMB_INST_WRITE:
+		apply_write(sim, s, req->addr, req->data, req->len, &r->error);
+		return acknowledged;
+	case AMB_INST_SYNC_WRITE:
+	case AMB_INST_BULK_WRITE:
+		apply_write(sim, s, req->addr, req->data, req->len, NULL);
+		return 0;
+	case AMB_INST_REG_WRITE:
+		reg_write(sim, job, s, req, r);
+		return acknowledged;
+	case AMB_INST_ACTION:
+		action(sim, job, s, r);
+		return acknowledged;
+	case AMB_INST_REBOOT:
+	case AMB_INST_FACTORY_RESET:
+		/* answer first (with the state before), then reset */
+		job->after[job->nafter] = s;
+		job->after_kind[job->nafter++] = req->instr;
+		return acknowledged;
+	default:
+		r->error = job->dxl2 ? AMB_DXL2_ERR_INSTRUCTION : AMB_DXL1_ERR_INSTRUCTION;
+		return acknowledged;
+	}
+}
+
+/* The fast sync read's one packet, every servo's piece; servos that stay silent leave theirs out. */
+static void send_fast_reply(struct amb_sim *sim, const struct sim_reply *replies, int nrep,
+			    uint16_t fast_len)
+{
+	struct amb_reply_item items[SIM_IDS];
+	uint8_t out[AMB_PACKET_MAX];
+	int n = 0, k = 0;
+	for (int i = 0; i < nrep; i++) {
+		struct sim_servo *s = replies[i].servo;
+		if (sim_fault_active(sim, SIM_F_NOREPLY, replies[i].id, 0) || s->vanished ||
+		    replies[i].n != fast_len)
+			continue;
+		items[k].id = (uint8_t)replies[i].id;
+		items[k].error = replies[i].error;
+		items[k].data = replies[i].data;
+		k++;
+	}
+	if (k > 0)
+		n = amb_proto_fast_sync_status(sim->proto, out, sizeof out, items, (size_t)k, fast_len);
+	if (n > 0) {
+		/* the first servo's return delay and faults stand for the packet */
+		struct sim_reply first = replies[0];
+		first.id = items[0].id;
+		first.servo = sim->servo[items[0].id];
+		send_status(sim, &first, 1, out, (size_t)n);
+	}
+}
+
+/* Reboots and factory resets, after the replies. */
+static void reset_after(struct amb_sim *sim, const struct packet_job *job)
+{
+	for (int i = 0; i < job->nafter; i++) {
+		struct sim_servo *s = job->after[i];
+		int id = (int)sim_reg_get(sim, s, s->model->regs.id);
+		if (job->after_kind[i] == AMB_INST_REBOOT) {
+			reset_servo(sim, s, id, 1);
+		} else {
+			/* Protocol 2.0 0x01/0x02 keep the id; everything else resets it to 1. */
+			int keep_id = job->dxl2 && job->pkt->nparams >= 1 && job->pkt->params[0] != 0xFF;
+			reset_servo(sim, s, keep_id ? id : 1, 0);
+		}
+	}
+}
+
 static void handle_packet(struct amb_sim *sim, const struct amb_packet *pkt)
 {
 	struct sim_reply *replies = sim->replies;
-	struct amb_reply_item items[SIM_IDS];
-	struct sim_servo *after[SIM_IDS];
-	int after_kind[SIM_IDS], nafter = 0;
-	int nrep = 0, fast = pkt->instr == AMB_INST_FAST_SYNC_READ;
-	int unicast = pkt->id != AMB_ID_BROADCAST;
-	uint16_t fast_len = 0;
-	int dxl2 = sim_is_dxl2(sim);
+	struct packet_job job = {
+		.pkt = pkt,
+		.unicast = pkt->id != AMB_ID_BROADCAST,
+		.dxl2 = sim_is_dxl2(sim),
+		.fast = pkt->instr == AMB_INST_FAST_SYNC_READ,
+	};
+	int nrep = 0;
 
 	if (pkt->instr == AMB_INST_SYNC_WRITE || pkt->instr == AMB_INST_BULK_WRITE)
 		sim->stats.sync_writes++;
@@ -364,7 +529,7 @@ static void handle_packet(struct amb_sim *sim, const struct amb_packet *pkt)
 		struct amb_request req;
 		struct sim_reply *r = &replies[nrep];
 		unsigned level;
-		int rc, answer = 0;
+		int rc;
 		if (!s || s->vanished)
 			continue;
 		rc = amb_proto_request(sim->proto, pkt, (uint8_t)id, &req);
@@ -380,135 +545,22 @@ static void handle_packet(struct amb_sim *sim, const struct amb_packet *pkt)
 		r->n = 0;
 		r->error = 0;
 		if (rc < 0) {
-			/* only the addressed servo complains, and only if it answers at all */
-			if (!unicast || pkt->id != id || level < 2)
-				continue;
-			if (errno == AMB_ENOTSUP)
-				r->error =
-				    dxl2 ? AMB_DXL2_ERR_INSTRUCTION : AMB_DXL1_ERR_INSTRUCTION;
-			else
-				r->error = dxl2 ? AMB_DXL2_ERR_LENGTH : AMB_DXL1_ERR_RANGE;
-			r->error = status_error(sim, s, r->error);
-			nrep++;
+			nrep += refuse_request(sim, &job, s, id, level, r);
 			continue;
 		}
-		switch (req.instr) {
-		case AMB_INST_PING:
-			if (dxl2) {
-				uint16_t num =
-				    (uint16_t)sim_reg_get(sim, s, s->model->regs.model_number);
-				r->data[0] = (uint8_t)(num & 0xFF);
-				r->data[1] = (uint8_t)(num >> 8);
-				r->data[2] = (uint8_t)sim_reg_get(sim, s, s->model->regs.firmware);
-				r->n = 3;
-			}
-			answer = 1; /* a ping is always answered, broadcast or not */
-			break;
-		case AMB_INST_READ:
-		case AMB_INST_SYNC_READ:
-		case AMB_INST_BULK_READ:
-		case AMB_INST_FAST_SYNC_READ:
-			if (req.instr != AMB_INST_READ)
-				r->order = req.index;
-			if (req.len == 0 || req.addr + req.len > s->model->ctl_size ||
-			    req.len > SIM_CTL_MAX) {
-				r->error = dxl2 ? AMB_DXL2_ERR_RANGE : AMB_DXL1_ERR_RANGE;
-			} else {
-				memcpy(r->data, s->ctl + req.addr, req.len);
-				r->n = req.len;
-			}
-			answer = level >= 1 && (unicast || req.instr != AMB_INST_READ);
-			if (fast)
-				fast_len = req.len;
-			break;
-		case AMB_INST_WRITE:
-			apply_write(sim, s, req.addr, req.data, req.len, &r->error);
-			answer = unicast && level >= 2;
-			break;
-		case AMB_INST_SYNC_WRITE:
-		case AMB_INST_BULK_WRITE:
-			apply_write(sim, s, req.addr, req.data, req.len, NULL);
-			break;
-		case AMB_INST_REG_WRITE:
-			r->error = sim_servo_check_write(sim, s, req.addr, req.data, req.len);
-			if (!r->error && req.len > SIM_REG_WRITE_MAX)
-				r->error = dxl2 ? AMB_DXL2_ERR_LENGTH : AMB_DXL1_ERR_RANGE;
-			if (!r->error) {
-				s->reg_pending = 1;
-				s->reg_addr = req.addr;
-				s->reg_len = req.len;
-				memcpy(s->reg_data, req.data, req.len);
-			}
-			answer = unicast && level >= 2;
-			break;
-		case AMB_INST_ACTION:
-			if (s->reg_pending) {
-				s->reg_pending = 0;
-				apply_write(sim, s, s->reg_addr, s->reg_data, s->reg_len, NULL);
-			} else if (!sim_is_feetech(sim)) {
-				/* Action without Reg Write: an instruction error (e-manual) */
-				r->error =
-				    dxl2 ? AMB_DXL2_ERR_INSTRUCTION : AMB_DXL1_ERR_INSTRUCTION;
-			}
-			answer = unicast && level >= 2;
-			break;
-		case AMB_INST_REBOOT:
-		case AMB_INST_FACTORY_RESET:
-			/* answer first (with the state before), then reset */
-			after[nafter] = s;
-			after_kind[nafter++] = req.instr;
-			answer = unicast && level >= 2;
-			break;
-		default:
-			r->error = dxl2 ? AMB_DXL2_ERR_INSTRUCTION : AMB_DXL1_ERR_INSTRUCTION;
-			answer = unicast && level >= 2;
-			break;
-		}
-		if (!answer)
+		if (!execute(sim, &job, s, &req, level, r))
 			continue;
 		r->error = status_error(sim, s, r->error);
 		nrep++;
 	}
 	qsort(replies, (size_t)nrep, sizeof replies[0], cmp_reply);
-	if (fast && nrep > 0) {
-		/* one packet, every servo's piece; servos that stay silent leave theirs out */
-		uint8_t out[AMB_PACKET_MAX];
-		int n = 0, k = 0;
-		for (int i = 0; i < nrep; i++) {
-			struct sim_servo *s = replies[i].servo;
-			if (sim_fault_active(sim, SIM_F_NOREPLY, replies[i].id, 0) || s->vanished ||
-			    replies[i].n != fast_len)
-				continue;
-			items[k].id = (uint8_t)replies[i].id;
-			items[k].error = replies[i].error;
-			items[k].data = replies[i].data;
-			k++;
-		}
-		if (k > 0)
-			n = amb_proto_fast_sync_status(sim->proto, out, sizeof out, items,
-						       (size_t)k, fast_len);
-		if (n > 0) {
-			/* the first servo's return delay and faults stand for the packet */
-			struct sim_reply first = replies[0];
-			first.id = items[0].id;
-			first.servo = sim->servo[items[0].id];
-			send_status(sim, &first, 1, out, (size_t)n);
-		}
+	if (job.fast && nrep > 0) {
+		send_fast_reply(sim, replies, nrep, job.fast_len);
 	} else {
 		for (int i = 0; i < nrep; i++)
 			send_status(sim, &replies[i], 0, NULL, 0);
 	}
-	for (int i = 0; i < nafter; i++) {
-		struct sim_servo *s = after[i];
-		int id = (int)sim_reg_get(sim, s, s->model->regs.id);
-		if (after_kind[i] == AMB_INST_REBOOT) {
-			reset_servo(sim, s, id, 1);
-		} else {
-			/* Protocol 2.0 0x01/0x02 keep the id; everything else resets it to 1. */
-			int keep_id = dxl2 && pkt->nparams >= 1 && pkt->params[0] != 0xFF;
-			reset_servo(sim, s, keep_id ? id : 1, 0);
-		}
-	}
+	reset_after(sim, &job);
 }
 
 void amb_sim_input(struct amb_sim *sim, const uint8_t *buf, size_t n)
