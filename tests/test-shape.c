@@ -3,11 +3,15 @@
 
 #include "ambler/shape.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 
 static void load_preset(const char *name, struct amb_shape *s)
 {
@@ -475,13 +479,72 @@ static void test_cli(void **state)
 	assert_int_equal(tu_run(NULL, NULL, "'%s' shape mirror --help", AMBLER_TEST_BINARY), 0);
 }
 
+/* Files in dir whose name starts with prefix. */
+static int files_starting(const char *dir, const char *prefix)
+{
+	DIR *d = opendir(dir);
+	struct dirent *e;
+	int n = 0;
+	assert_non_null(d);
+	while ((e = readdir(d)))
+		n += !strncmp(e->d_name, prefix, strlen(prefix));
+	closedir(d);
+	return n;
+}
+
+/* A save that fails half-way (the file size limit) leaves the old file whole, and no temp file. */
+static void test_failed_save_keeps_old(void **state)
+{
+	struct amb_shape horse, lion, back;
+	struct amb_diag d = {0};
+	struct rlimit old, lim;
+	char dir[512], path[600], *before, *after;
+	size_t len_before, len_after;
+	int rc, err;
+	(void)state;
+	snprintf(dir, sizeof dir, "%s/atomic", tu_tmpdir());
+	mkdir(dir, 0755);
+	snprintf(path, sizeof path, "%s/keep.shape", dir);
+	load_preset("horse", &horse);
+	load_preset("lion", &lion);
+	assert_int_equal(amb_shape_save(&horse, path), 0);
+	before = tu_read_file(path, &len_before);
+	assert_true(amb_shape_format(&lion, NULL, 0) > 64);
+
+	/* writes past 64 bytes fail with EFBIG (SIGXFSZ ignored) */
+	assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+	lim = old;
+	lim.rlim_cur = 64;
+	signal(SIGXFSZ, SIG_IGN);
+	assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+	rc = amb_shape_save(&lion, path);
+	err = errno;
+	assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+	signal(SIGXFSZ, SIG_DFL);
+	assert_int_equal(rc, -1);
+	assert_int_equal(err, EFBIG);
+
+	after = tu_read_file(path, &len_after);
+	assert_int_equal(len_after, len_before);
+	assert_memory_equal(after, before, len_before);
+	assert_int_equal(amb_shape_load(path, &back, &d), 0);
+	assert_int_equal(files_starting(dir, "keep.shape"), 1); /* the temp file is gone */
+	/* and a save that can succeed replaces it */
+	assert_int_equal(amb_shape_save(&lion, path), 0);
+	free(after);
+	after = tu_read_file(path, &len_after);
+	assert_true(len_after != len_before || memcmp(after, before, len_before));
+	free(before);
+	free(after);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 	    cmocka_unit_test(test_point_names),	 cmocka_unit_test(test_horse_preset),
 	    cmocka_unit_test(test_round_trip),	 cmocka_unit_test(test_errors),
 	    cmocka_unit_test(test_mirror_scale), cmocka_unit_test(test_thesis_import),
-	    cmocka_unit_test(test_cli),
+	    cmocka_unit_test(test_cli),		 cmocka_unit_test(test_failed_save_keeps_old),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

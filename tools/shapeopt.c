@@ -2,7 +2,6 @@
 #include "shapeopt.h"
 
 #include "cli.h"
-#include "core/textio.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -55,18 +54,9 @@ int shapeopt_load(const char *arg, struct amb_shape *s)
 
 int shapeopt_save(const struct amb_shape *s, const char *path)
 {
-	size_t n = amb_shape_format(s, NULL, 0);
-	char *buf = malloc(n + 1);
-	if (!buf) {
-		cli_error("out of memory");
-		return CLI_EXIT_FAIL;
-	}
-	amb_shape_format(s, buf, n + 1);
-	if (amb_write_file(path, buf, n) < 0) {
+	if (amb_shape_save(s, path) < 0) {
 		cli_error("cannot write %s: %s", path, strerror(errno));
-		free(buf);
-		return CLI_EXIT_IO;
+		return errno == ENOMEM ? CLI_EXIT_FAIL : CLI_EXIT_IO;
 	}
-	free(buf);
 	return 0;
 }

@@ -133,6 +133,7 @@ AMB_API int amb_example_load(const char *path, struct amb_example *ex, struct am
 /**
  * Write ex in the native format, exactly (round-trips bit for bit).
  * When ex->has_right_offset the right side is written as that offset.
+ * Atomically: on failure the old file is left as it was.
  * @return 0, or -1 with errno.
  */
 AMB_API int amb_example_save(const struct amb_example *ex, const char *path);

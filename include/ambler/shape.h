@@ -109,7 +109,10 @@ AMB_API int amb_shape_load(const char *path, struct amb_shape *s, struct amb_dia
  * the same doubles.
  */
 AMB_API size_t amb_shape_format(const struct amb_shape *s, char *buf, size_t size);
-/** Write s to a file in the native format. @return 0, or -1 with errno. */
+/**
+ * Write s to a file in the native format, atomically: on failure the old
+ * file is left as it was. @return 0, or -1 with errno.
+ */
 AMB_API int amb_shape_save(const struct amb_shape *s, const char *path);
 
 /**

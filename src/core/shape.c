@@ -2,6 +2,8 @@
 /* Creature shapes: native and thesis text formats, geometry derived from them. */
 #include "ambler/shape.h"
 
+#include "core/textio.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -404,29 +406,18 @@ int amb_shape_save(const struct amb_shape *s, const char *path)
 {
 	size_t n = amb_shape_format(s, NULL, 0);
 	char *buf = malloc(n + 1);
-	FILE *f;
-	int ok;
+	int rc, e;
 	if (!buf) {
 		errno = ENOMEM;
 		return -1;
 	}
 	amb_shape_format(s, buf, n + 1);
-	f = fopen(path, "w");
-	if (!f) {
-		int e = errno;
-		free(buf);
-		errno = e;
-		return -1;
-	}
-	ok = fwrite(buf, 1, n, f) == n;
-	ok = (fclose(f) == 0) && ok;
+	/* atomically: a failed save leaves the old file as it was */
+	rc = amb_write_file(path, buf, n);
+	e = errno;
 	free(buf);
-	if (!ok) {
-		if (!errno)
-			errno = EIO;
-		return -1;
-	}
-	return 0;
+	errno = e;
+	return rc;
 }
 
 /* ---- thesis format (appendix A.2) ---- */

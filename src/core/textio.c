@@ -3,6 +3,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -213,8 +214,8 @@ char *amb_read_file(const char *path, size_t *len)
 	return buf;
 }
 
-/* Straight into an existing file that is not a plain one (a FIFO, /dev/stdout,
- * a symbolic link): renaming over it would replace the device or the link. */
+/* Straight into an existing file that is not a plain one (a FIFO, /dev/stdout):
+ * renaming over it would replace the device. */
 static int write_in_place(const char *path, const char *data, size_t len)
 {
 	FILE *f = fopen(path, "wb");
@@ -230,14 +231,26 @@ static int write_in_place(const char *path, const char *data, size_t len)
 	return fclose(f);
 }
 
+/* The bytes on the disk before the name points at them: a crash leaves the old file or the new. */
+static int write_synced(FILE *f, const char *data, size_t len)
+{
+	if (fwrite(data, 1, len, f) != len || fflush(f) != 0 || fsync(fileno(f)) != 0)
+		return -1;
+	return 0;
+}
+
 int amb_write_file(const char *path, const char *data, size_t len)
 {
-	char tmp[4096];
+	char tmp[4096], target[PATH_MAX];
 	struct stat st;
 	FILE *f;
 	int err;
-	if (lstat(path, &st) == 0 && !S_ISREG(st.st_mode))
+	if (lstat(path, &st) == 0 && S_ISLNK(st.st_mode) && stat(path, &st) == 0 &&
+	    S_ISREG(st.st_mode) && realpath(path, target)) {
+		path = target; /* a link to a file: replace the file, keep the link */
+	} else if (lstat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
 		return write_in_place(path, data, len);
+	}
 	if (snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid()) >= (int)sizeof tmp) {
 		errno = ENAMETOOLONG;
 		return -1;
@@ -245,7 +258,7 @@ int amb_write_file(const char *path, const char *data, size_t len)
 	f = fopen(tmp, "wb");
 	if (!f)
 		return -1;
-	if (fwrite(data, 1, len, f) != len || fflush(f) != 0) {
+	if (write_synced(f, data, len) != 0) {
 		err = errno;
 		fclose(f);
 		unlink(tmp);

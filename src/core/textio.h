@@ -51,8 +51,10 @@ void amb_strbuf_double(struct amb_strbuf *b, double v);
 #define AMB_READ_MAX ((size_t)128 << 20)
 /* Whole file, NUL-terminated (caller frees), or NULL with errno (EFBIG above AMB_READ_MAX). */
 char *amb_read_file(const char *path, size_t *len);
-/* Write atomically (temp + rename); an existing non-regular file (FIFO, device,
- * symbolic link) is written in place. 0 or -1/errno. */
+/* Write atomically (temp file, fsync, rename): a failed or interrupted write
+ * leaves the old file as it was. A symbolic link to a file has its file
+ * replaced; an existing non-regular file (FIFO, device) is written in place.
+ * Every file ambler writes whole goes through here. 0 or -1/errno. */
 int amb_write_file(const char *path, const char *data, size_t len);
 /* Names in dir ending with suffix; *names malloc'd. Count, or -1/errno. */
 int amb_list_dir(const char *dir, const char *suffix, char ***names);
