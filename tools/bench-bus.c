@@ -29,11 +29,12 @@ static double seconds_since(uint64_t t0)
 	return (double)(bench_now_ns() - t0) * 1e-9;
 }
 
-/* The plain host's figure beside ours: KEY_plain and KEY_vs_plain (ours / plain). */
-static void add_plain(struct bench_report *r, const char *key, double ours, double plain,
-		      const char *unit, const char *what)
+/* Our figure, then the plain host's beside it: KEY, KEY_plain and KEY_vs_plain (ours / plain). */
+static void add_vs_plain(struct bench_report *r, const char *key, double ours, double plain,
+			 const char *unit, const char *ours_label, const char *what)
 {
 	char k[48], label[96];
+	bench_add(r, key, ours, unit, ours_label);
 	snprintf(k, sizeof k, "%s_plain", key);
 	snprintf(label, sizeof label, "bus: baseline, plain host: %s", what);
 	bench_add(r, k, plain, unit, label);
@@ -123,7 +124,6 @@ static int bench_codec(struct bench_report *r, double run_s)
 		n += 1000;
 	} while ((dt = seconds_since(t0)) < run_s);
 	ours = (double)n / dt;
-	bench_add(r, "bus_encode_per_s", ours, "1/s", "bus: sync-write packets (12 servos) encoded");
 	/* the baseline: how many of them a 1 Mbps wire carries */
 	out_len = amb_proto_sync_write(p, out, sizeof out, 116, 4, ids, data, SERVOS);
 	bench_add(r, "bus_wire_sync_writes_per_s", BAUD / 10.0 / out_len, "1/s",
@@ -133,7 +133,8 @@ static int bench_codec(struct bench_report *r, double run_s)
 		cli_error("bench: the plain encoder's sync write differs from the codec's");
 		return -1;
 	}
-	add_plain(r, "bus_encode_per_s", ours, plain, "1/s", "sync writes encoded");
+	add_vs_plain(r, "bus_encode_per_s", ours, plain, "1/s",
+		     "bus: sync-write packets (12 servos) encoded", "sync writes encoded");
 
 	/* a train of 12 present-position status packets, as a sync read brings */
 	for (int i = 0; i < SERVOS; i++) {
@@ -156,13 +157,13 @@ static int bench_codec(struct bench_report *r, double run_s)
 		}
 	} while ((dt = seconds_since(t0)) < run_s);
 	ours = (double)n / dt;
-	bench_add(r, "bus_decode_per_s", ours, "1/s", "bus: status packets decoded");
 	plain = plain_decode_per_s(p, stream, len, run_s);
 	if (plain < 0) {
 		cli_error("bench: the plain decoder reads the status packets otherwise than the codec");
 		return -1;
 	}
-	add_plain(r, "bus_decode_per_s", ours, plain, "1/s", "status packets decoded");
+	add_vs_plain(r, "bus_decode_per_s", ours, plain, "1/s", "bus: status packets decoded",
+		     "status packets decoded");
 	return 0;
 }
 
@@ -265,19 +266,18 @@ static int bench_inproc(struct bench_report *r, double run_s, double *plain_wire
 	if (plain_inproc(run_s, &plain, &plain_paced))
 		goto out;
 	*plain_wire_s = plain.wire_s;
-	bench_add(r, "bus_cycles_per_s_inproc", c.per_s, "1/s",
-		  "bus: pose + positions cycles, 12 servos, in-process sim");
-	add_plain(r, "bus_cycles_per_s_inproc", c.per_s, plain.per_s, "1/s", "in-process cycles");
+	add_vs_plain(r, "bus_cycles_per_s_inproc", c.per_s, plain.per_s, "1/s",
+		     "bus: pose + positions cycles, 12 servos, in-process sim",
+		     "in-process cycles");
 	bench_add(r, "bus_wire_limit_cycles_per_s", 1.0 / c.wire_s, "1/s",
 		  "bus: baseline, that cycle's limit on a 1 Mbps wire");
-	bench_add(r, "bus_paced_cycles_per_s", paced.per_s, "1/s",
-		  "bus: cycles paced at 1 Mbps, in-process");
-	add_plain(r, "bus_paced_cycles_per_s", paced.per_s, plain_paced.per_s, "1/s",
-		  "paced in-process cycles");
-	bench_add(r, "bus_paced_fraction_of_wire", paced.per_s * paced.wire_s, "",
-		  "bus: paced in-process / wire limit (target >= 0.9)");
-	add_plain(r, "bus_paced_fraction_of_wire", paced.per_s * paced.wire_s,
-		  plain_paced.per_s * plain_paced.wire_s, "", "paced in-process / wire limit");
+	add_vs_plain(r, "bus_paced_cycles_per_s", paced.per_s, plain_paced.per_s, "1/s",
+		     "bus: cycles paced at 1 Mbps, in-process",
+		     "paced in-process cycles");
+	add_vs_plain(r, "bus_paced_fraction_of_wire", paced.per_s * paced.wire_s,
+		     plain_paced.per_s * plain_paced.wire_s, "",
+		     "bus: paced in-process / wire limit (target >= 0.9)",
+		     "paced in-process / wire limit");
 	rc = 0;
 out:
 	amb_bus_close(bus);
@@ -345,18 +345,16 @@ static int bench_pty(struct bench_report *r, double run_s, int pace, double plai
 	/* the plain host puts the in-process run's bytes on the wire */
 	plain.wire_s = plain_wire_s;
 	if (!pace) {
-		bench_add(r, "bus_cycles_per_s_pty", c.per_s, "1/s",
-			  "bus: pose + positions cycles, 12 servos, over a pty");
-		add_plain(r, "bus_cycles_per_s_pty", c.per_s, plain.per_s, "1/s", "pty cycles");
+		add_vs_plain(r, "bus_cycles_per_s_pty", c.per_s, plain.per_s, "1/s",
+			     "bus: pose + positions cycles, 12 servos, over a pty",
+			     "pty cycles");
 	} else {
-		bench_add(r, "bus_paced_cycles_per_s_pty", c.per_s, "1/s",
-			  "bus: cycles paced at 1 Mbps, over a pty");
-		add_plain(r, "bus_paced_cycles_per_s_pty", c.per_s, plain.per_s, "1/s",
-			  "paced pty cycles");
-		bench_add(r, "bus_paced_fraction_of_wire_pty", c.per_s * c.wire_s, "",
-			  "bus: paced pty / wire limit");
-		add_plain(r, "bus_paced_fraction_of_wire_pty", c.per_s * c.wire_s,
-			  plain.per_s * plain.wire_s, "", "paced pty / wire limit");
+		add_vs_plain(r, "bus_paced_cycles_per_s_pty", c.per_s, plain.per_s, "1/s",
+			     "bus: cycles paced at 1 Mbps, over a pty",
+			     "paced pty cycles");
+		add_vs_plain(r, "bus_paced_fraction_of_wire_pty", c.per_s * c.wire_s,
+			     plain.per_s * plain.wire_s, "", "bus: paced pty / wire limit",
+			     "paced pty / wire limit");
 	}
 	bench_add(r, pace ? "bus_incomplete_cycles_paced_pty" : "bus_incomplete_cycles_pty",
 		  c.incomplete, "", "bus: answers missed in those cycles (expect 0)");

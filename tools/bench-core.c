@@ -28,15 +28,21 @@ struct baseline_ex {
 	double mean[AMB_JOINTS], amp[AMB_JOINTS][AMB_MAX_HARMONICS], phase[AMB_JOINTS][AMB_MAX_HARMONICS];
 };
 
+/* Gait-type weights, walk 0 .. trot 1 .. run 2 (thesis 4.5.2). */
+static void gait_mix(double gait, double gw[AMB_GAITS])
+{
+	gait = gait < 0 ? 0 : gait > 2 ? 2 : gait;
+	gw[0] = gait <= 1 ? 1 - gait : 0;
+	gw[1] = gait <= 1 ? gait : 2 - gait;
+	gw[2] = gait <= 1 ? 0 : gait - 1;
+}
+
 /* B.5 style: each example at its own time scaling, then the interpolations. */
 static void baseline_pose(const struct baseline_ex *ex, int n, int n_axes, double t, double gait,
 			  const double *trait, double pose[AMB_JOINTS])
 {
 	double y[64][AMB_JOINTS], gw[AMB_GAITS];
-	gait = gait < 0 ? 0 : gait > 2 ? 2 : gait;
-	gw[0] = gait <= 1 ? 1 - gait : 0;
-	gw[1] = gait <= 1 ? gait : 2 - gait;
-	gw[2] = gait <= 1 ? 0 : gait - 1;
+	gait_mix(gait, gw);
 	for (int e = 0; e < n; e++) {
 		double w = 2.0 * M_PI / ex[e].period_s;
 		for (int j = 0; j < AMB_JOINTS; j++) {
@@ -110,10 +116,7 @@ static void competent_pose(const struct competent *c, double gait, const double 
 			   double phase, double pose[AMB_JOINTS])
 {
 	double w[64] = { 0 }, gw[AMB_GAITS], x = 2.0 * M_PI * phase;
-	gait = gait < 0 ? 0 : gait > 2 ? 2 : gait;
-	gw[0] = gait <= 1 ? 1 - gait : 0;
-	gw[1] = gait <= 1 ? gait : 2 - gait;
-	gw[2] = gait <= 1 ? 0 : gait - 1;
+	gait_mix(gait, gw);
 	for (int g = 0; g < AMB_GAITS; g++) {
 		int active = 0;
 		if (gw[g] == 0)

@@ -111,6 +111,16 @@ static void sleep_baseline(double rate, long cycles, double *t)
 	}
 }
 
+/* One figure of a loop at hz: key NAME_HZ, label "LOOP HZ Hz: WHAT". */
+static void add_at_rate(struct bench_report *r, int hz, const char *name, const char *loop,
+			const char *what, double value, const char *unit)
+{
+	char key[64], label[96];
+	snprintf(key, sizeof key, "%s_%d", name, hz);
+	snprintf(label, sizeof label, "%s %d Hz: %s", loop, hz, what);
+	bench_add(r, key, value, unit, label);
+}
+
 static int one_rate(struct bench_report *r, const char *puppet, double rate, long cycles,
 		    struct bench_run_state *b)
 {
@@ -121,7 +131,7 @@ static int one_rate(struct bench_report *r, const char *puppet, double rate, lon
 	struct amb_loop_timing tm;
 	struct amb_diag d = {0};
 	double *err = malloc(MAX_CYCLES * sizeof *err), elapsed;
-	char key[64], label[96];
+	const char *base = "baseline bare sleep loop";
 	int rc = -1, hz = (int)rate;
 	long n;
 
@@ -151,48 +161,33 @@ static int one_rate(struct bench_report *r, const char *puppet, double rate, lon
 	amb_loop_abort(b->loop, 0); /* measured: torque off, no soft stop needed */
 	elapsed = b->n > 1 ? b->t[b->n - 1] - b->t[0] : 0;
 	n = period_errors(b->t, b->n, 1.0 / rate, err);
-	snprintf(key, sizeof key, "run_rate_hz_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: achieved rate", hz);
-	bench_add(r, key, elapsed > 0 ? (double)(b->n - 1) / elapsed : 0, "Hz", label);
-	snprintf(key, sizeof key, "run_jitter_p50_us_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: period error p50", hz);
-	bench_add(r, key, pct(err, n, 0.5), "us", label);
-	snprintf(key, sizeof key, "run_jitter_p99_us_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: period error p99", hz);
-	bench_add(r, key, pct(err, n, 0.99), "us", label);
-	snprintf(key, sizeof key, "run_jitter_max_us_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: period error max", hz);
-	bench_add(r, key, err[n - 1], "us", label);
-	snprintf(key, sizeof key, "run_overruns_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: overruns", hz);
-	bench_add(r, key, (double)tm.overruns, "", label);
-	snprintf(key, sizeof key, "run_cpu_us_per_cycle_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: CPU per cycle (with the simulator)", hz);
-	bench_add(r, key, b->n > 1 ? (b->cpu_last - b->cpu_first) / (double)(b->n - 1) * 1e6 : 0,
-		  "us", label);
+	add_at_rate(r, hz, "run_rate_hz", "run loop", "achieved rate",
+		    elapsed > 0 ? (double)(b->n - 1) / elapsed : 0, "Hz");
+	add_at_rate(r, hz, "run_jitter_p50_us", "run loop", "period error p50",
+		    pct(err, n, 0.5), "us");
+	add_at_rate(r, hz, "run_jitter_p99_us", "run loop", "period error p99",
+		    pct(err, n, 0.99), "us");
+	add_at_rate(r, hz, "run_jitter_max_us", "run loop", "period error max", err[n - 1],
+		    "us");
+	add_at_rate(r, hz, "run_overruns", "run loop", "overruns", (double)tm.overruns, "");
+	add_at_rate(r, hz, "run_cpu_us_per_cycle", "run loop", "CPU per cycle (with the simulator)",
+		    b->n > 1 ? (b->cpu_last - b->cpu_first) / (double)(b->n - 1) * 1e6 : 0, "us");
 	qsort(b->write_us, (size_t)b->writes, sizeof b->write_us[0], cmp_double);
-	snprintf(key, sizeof key, "run_eval_to_write_p50_us_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: pose evaluation to sync write, p50", hz);
-	bench_add(r, key, pct(b->write_us, b->writes, 0.5), "us", label);
-	snprintf(key, sizeof key, "run_eval_to_write_p99_us_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: pose evaluation to sync write, p99", hz);
-	bench_add(r, key, pct(b->write_us, b->writes, 0.99), "us", label);
-	snprintf(key, sizeof key, "run_eval_to_write_max_us_%d", hz);
-	snprintf(label, sizeof label, "run loop %d Hz: pose evaluation to sync write, max", hz);
-	bench_add(r, key, b->write_us[b->writes - 1], "us", label);
+	add_at_rate(r, hz, "run_eval_to_write_p50_us", "run loop", "pose evaluation to sync write, p50",
+		    pct(b->write_us, b->writes, 0.5), "us");
+	add_at_rate(r, hz, "run_eval_to_write_p99_us", "run loop", "pose evaluation to sync write, p99",
+		    pct(b->write_us, b->writes, 0.99), "us");
+	add_at_rate(r, hz, "run_eval_to_write_max_us", "run loop", "pose evaluation to sync write, max",
+		    b->write_us[b->writes - 1], "us");
 
 	/* Baseline: a bare loop of absolute sleeps at the same rate. */
 	sleep_baseline(rate, b->n, b->t);
 	n = period_errors(b->t, b->n, 1.0 / rate, err);
-	snprintf(key, sizeof key, "run_baseline_jitter_p50_us_%d", hz);
-	snprintf(label, sizeof label, "baseline bare sleep loop %d Hz: period error p50", hz);
-	bench_add(r, key, pct(err, n, 0.5), "us", label);
-	snprintf(key, sizeof key, "run_baseline_jitter_p99_us_%d", hz);
-	snprintf(label, sizeof label, "baseline bare sleep loop %d Hz: period error p99", hz);
-	bench_add(r, key, pct(err, n, 0.99), "us", label);
-	snprintf(key, sizeof key, "run_baseline_jitter_max_us_%d", hz);
-	snprintf(label, sizeof label, "baseline bare sleep loop %d Hz: period error max", hz);
-	bench_add(r, key, err[n - 1], "us", label);
+	add_at_rate(r, hz, "run_baseline_jitter_p50_us", base, "period error p50", pct(err, n, 0.5),
+		    "us");
+	add_at_rate(r, hz, "run_baseline_jitter_p99_us", base, "period error p99", pct(err, n, 0.99),
+		    "us");
+	add_at_rate(r, hz, "run_baseline_jitter_max_us", base, "period error max", err[n - 1], "us");
 	rc = 0;
 out:
 	amb_loop_free(b->loop);

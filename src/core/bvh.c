@@ -302,12 +302,9 @@ struct amb_bvh *amb_bvh_parse(const char *text, size_t len, const char *name, st
 struct amb_bvh *amb_bvh_load(const char *path, struct amb_diag *d)
 {
 	size_t len;
-	char *text = amb_read_file(path, &len);
-	if (!text) {
-		int e = errno;
-		amb_diag_set(d, path, 0, e, "cannot read: %s", strerror(e));
+	char *text = amb_read_file_diag(path, &len, d);
+	if (!text)
 		return NULL;
-	}
 	struct amb_bvh *b = amb_bvh_parse(text, len, path, d);
 	int e = errno;
 	free(text);
@@ -423,6 +420,22 @@ static double (*alloc_transforms(const struct amb_bvh *b))[12]
 	return malloc((size_t)(b->n_joints ? b->n_joints : 1) * sizeof(double[12]));
 }
 
+/* Every joint's world transform at frame (caller frees), or NULL: ENOMEM, or EINVAL for a bad frame. */
+static double (*frame_transforms(const struct amb_bvh *b, int frame))[12]
+{
+	double(*g)[12] = alloc_transforms(b);
+	if (!g) {
+		errno = ENOMEM;
+		return NULL;
+	}
+	if (transforms(b, frame, g) < 0) {
+		free(g);
+		errno = EINVAL;
+		return NULL;
+	}
+	return g;
+}
+
 int amb_bvh_positions(const struct amb_bvh *b, int frame, double *pos)
 {
 	double(*g)[12];
@@ -430,16 +443,8 @@ int amb_bvh_positions(const struct amb_bvh *b, int frame, double *pos)
 		errno = EINVAL;
 		return -1;
 	}
-	g = alloc_transforms(b);
-	if (!g) {
-		errno = ENOMEM;
+	if (!(g = frame_transforms(b, frame)))
 		return -1;
-	}
-	if (transforms(b, frame, g) < 0) {
-		free(g);
-		errno = EINVAL;
-		return -1;
-	}
 	for (int i = 0; i < b->n_joints; i++) {
 		pos[3 * i] = g[i][3];
 		pos[3 * i + 1] = g[i][7];
@@ -522,11 +527,9 @@ int amb_bvh_map_parse(const char *text, size_t len, const char *name, struct amb
 int amb_bvh_map_load(const char *path, struct amb_bvh_map *m, struct amb_diag *d)
 {
 	size_t len;
-	char *text = amb_read_file(path, &len);
-	if (!text) {
-		int e = errno;
-		return amb_diag_set(d, path, 0, e, "cannot read: %s", strerror(e));
-	}
+	char *text = amb_read_file_diag(path, &len, d);
+	if (!text)
+		return -1;
 	int rc = amb_bvh_map_parse(text, len, path, m, d);
 	int e = errno;
 	free(text);
@@ -642,16 +645,8 @@ int amb_bvh_angles(const struct amb_bvh *b, const struct amb_bvh_map *m, int fra
 		errno = EINVAL;
 		return -1;
 	}
-	g = alloc_transforms(b);
-	if (!g) {
-		errno = ENOMEM;
+	if (!(g = frame_transforms(b, frame)))
 		return -1;
-	}
-	if (transforms(b, frame, g) < 0) {
-		free(g);
-		errno = EINVAL;
-		return -1;
-	}
 	for (int i = 0; i < AMB_SHAPE_POINTS; i++)
 		idx[i] = m->joint[i][0] ? amb_bvh_joint_find(b, m->joint[i]) : -1;
 	for (int leg = 0; leg < AMB_LEGS; leg++) {

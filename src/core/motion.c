@@ -24,12 +24,18 @@ const char *amb_joint_name(int joint)
 	return joint >= 0 && joint < AMB_JOINTS ? joint_names[joint] : NULL;
 }
 
+/* Index of name in names[0..n), or -1. */
+static int name_index(const char *const *names, int n, const char *name)
+{
+	for (int i = 0; i < n; i++)
+		if (name && strcmp(name, names[i]) == 0)
+			return i;
+	return -1;
+}
+
 int amb_joint_from_name(const char *name)
 {
-	for (int j = 0; j < AMB_JOINTS; j++)
-		if (name && strcmp(name, joint_names[j]) == 0)
-			return j;
-	return -1;
+	return name_index(joint_names, AMB_JOINTS, name);
 }
 
 const char *amb_gait_name(int gait)
@@ -39,10 +45,7 @@ const char *amb_gait_name(int gait)
 
 int amb_gait_from_name(const char *name)
 {
-	for (int g = 0; g < AMB_GAITS; g++)
-		if (name && strcmp(name, gait_names[g]) == 0)
-			return g;
-	return -1;
+	return name_index(gait_names, AMB_GAITS, name);
 }
 
 const char *amb_leg_name(int leg)
@@ -263,11 +266,8 @@ static int parse_footfall(struct example_parser *P)
 	struct amb_lines *L = &P->L;
 	const char *leg = amb_lines_token(L);
 	double v[2];
-	int l;
-	for (l = 0; l < AMB_LEGS; l++)
-		if (leg && !strcmp(leg, leg_names[l]))
-			break;
-	if (l == AMB_LEGS)
+	int l = name_index(leg_names, AMB_LEGS, leg);
+	if (l < 0)
 		return amb_lines_error(L, AMB_EPARSE, "footfall: expected a leg (lf, lh, rf, rh)");
 	if (P->footfall_seen[l])
 		return amb_lines_error(L, AMB_EPARSE, "footfall %s given twice", leg);
@@ -405,10 +405,10 @@ out:
 int amb_example_load(const char *path, struct amb_example *ex, struct amb_diag *d)
 {
 	size_t len;
-	char *text = amb_read_file(path, &len);
+	char *text = amb_read_file_diag(path, &len, d);
 	int rc;
 	if (!text)
-		return amb_diag_set(d, path, 0, errno, "cannot read: %s", amb_strerror(errno));
+		return -1;
 	rc = amb_example_parse(text, len, path, ex, d);
 	free(text);
 	return rc;

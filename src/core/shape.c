@@ -304,57 +304,12 @@ int amb_shape_parse(const char *text, size_t len, const char *name, struct amb_s
 	return 0;
 }
 
-static char *read_whole(const char *path, size_t *len)
-{
-	FILE *f = fopen(path, "rb");
-	char *buf = NULL;
-	size_t n = 0, cap = 0;
-	if (!f)
-		return NULL;
-	for (;;) {
-		if (cap - n < 4096) {
-			/* shape files are small: refuse anything absurd */
-			if (cap > (16u << 20)) {
-				free(buf);
-				fclose(f);
-				errno = EFBIG;
-				return NULL;
-			}
-			char *nb = realloc(buf, cap ? cap * 2 : 8192);
-			if (!nb) {
-				free(buf);
-				fclose(f);
-				errno = ENOMEM;
-				return NULL;
-			}
-			buf = nb;
-			cap = cap ? cap * 2 : 8192;
-		}
-		size_t got = fread(buf + n, 1, cap - n, f);
-		n += got;
-		if (got == 0)
-			break;
-	}
-	if (ferror(f)) {
-		int e = errno ? errno : EIO;
-		free(buf);
-		fclose(f);
-		errno = e;
-		return NULL;
-	}
-	fclose(f);
-	*len = n;
-	return buf;
-}
-
 int amb_shape_load(const char *path, struct amb_shape *s, struct amb_diag *d)
 {
 	size_t len;
-	char *text = read_whole(path, &len);
-	if (!text) {
-		int e = errno;
-		return amb_diag_set(d, path, 0, e, "cannot read: %s", strerror(e));
-	}
+	char *text = amb_read_file_diag(path, &len, d);
+	if (!text)
+		return -1;
 	int rc = amb_shape_parse(text, len, path, s, d);
 	int e = errno;
 	free(text);

@@ -214,6 +214,14 @@ char *amb_read_file(const char *path, size_t *len)
 	return buf;
 }
 
+char *amb_read_file_diag(const char *path, size_t *len, struct amb_diag *d)
+{
+	char *text = amb_read_file(path, len);
+	if (!text)
+		amb_diag_set(d, path, 0, errno, "cannot read: %s", amb_strerror(errno));
+	return text;
+}
+
 /* Straight into an existing file that is not a plain one (a FIFO, /dev/stdout):
  * renaming over it would replace the device. */
 static int write_in_place(const char *path, const char *data, size_t len)

@@ -51,6 +51,8 @@ void amb_strbuf_double(struct amb_strbuf *b, double v);
 #define AMB_READ_MAX ((size_t)128 << 20)
 /* Whole file, NUL-terminated (caller frees), or NULL with errno (EFBIG above AMB_READ_MAX). */
 char *amb_read_file(const char *path, size_t *len);
+/* The same, and on failure d says "cannot read: REASON" for path (errno kept). */
+char *amb_read_file_diag(const char *path, size_t *len, struct amb_diag *d);
 /* Write atomically (temp file, fsync, rename): a failed or interrupted write
  * leaves the old file as it was. A symbolic link to a file has its file
  * replaced; an existing non-regular file (FIFO, device) is written in place.
