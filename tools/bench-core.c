@@ -208,6 +208,25 @@ static double competent_ns(const struct competent *c, const struct trace_frame *
 	return (double)(bench_now_ns() - t0) / (double)frames;
 }
 
+/*
+ * Time per pose of the synthesizer: advance and pose every frame, with a new
+ * target for parameter weight every frame (the blend redone each time), or
+ * fixed parameters when weight < 0.
+ */
+static double synth_ns(struct amb_synth *s, long frames, int weight, double *sink)
+{
+	double pose[AMB_JOINTS];
+	uint64_t t0 = bench_now_ns();
+	for (long i = 0; i < frames; i++) {
+		if (weight >= 0)
+			amb_synth_set(s, weight, (i & 1) ? 40.0 : -40.0, 0.2);
+		amb_synth_advance(s, DT_S);
+		amb_synth_pose(s, pose);
+		*sink += pose[i & 15];
+	}
+	return (double)(bench_now_ns() - t0) / (double)frames;
+}
+
 int bench_core(struct bench_report *r, int quick)
 {
 	struct amb_motion_lib *lib = amb_motion_lib_new();
@@ -274,15 +293,7 @@ int bench_core(struct bench_report *r, int quick)
 		goto out;
 	}
 
-	/* Fixed parameters. */
-	t0 = bench_now_ns();
-	for (long i = 0; i < frames; i++) {
-		amb_synth_advance(s, DT_S);
-		amb_synth_pose(s, pose);
-		sink += pose[i & 15];
-	}
-	fixed_ns = (double)(bench_now_ns() - t0) / (double)frames;
-
+	fixed_ns = synth_ns(s, frames, -1, &sink);
 	/* A pure gallop: the most harmonics in the shipped library. */
 	{
 		struct amb_synth *gallop = amb_synth_new(lib, &d);
@@ -291,25 +302,10 @@ int bench_core(struct bench_report *r, int quick)
 			goto out;
 		}
 		amb_synth_init_param(gallop, AMB_P_GAIT, 2.0);
-		t0 = bench_now_ns();
-		for (long i = 0; i < frames; i++) {
-			amb_synth_advance(gallop, DT_S);
-			amb_synth_pose(gallop, pose);
-			sink += pose[i & 15];
-		}
-		run_ns = (double)(bench_now_ns() - t0) / (double)frames;
+		run_ns = synth_ns(gallop, frames, -1, &sink);
 		amb_synth_free(gallop);
 	}
-
-	/* A new weight target every frame: the blend is redone every frame. */
-	t0 = bench_now_ns();
-	for (long i = 0; i < frames; i++) {
-		amb_synth_set(s, weight, (i & 1) ? 40.0 : -40.0, 0.2);
-		amb_synth_advance(s, DT_S);
-		amb_synth_pose(s, pose);
-		sink += pose[i & 15];
-	}
-	changing_ns = (double)(bench_now_ns() - t0) / (double)frames;
+	changing_ns = synth_ns(s, frames, weight, &sink);
 
 	t0 = bench_now_ns();
 	for (long i = 0; i < base_frames; i++) {
