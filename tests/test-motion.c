@@ -6,9 +6,11 @@
 
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 static void test_names(void **state)
 {
@@ -232,12 +234,42 @@ static void test_load_dir(void **state)
 	amb_motion_lib_free(lib);
 }
 
+/* A save cut short (the file size limit) fails with EFBIG and leaves the old example loadable. */
+static void test_failed_save_keeps_old(void **state)
+{
+	struct amb_example walk, run, back;
+	struct amb_diag d = { 0 };
+	struct rlimit old, lim;
+	char path[512];
+	int rc, err;
+	(void)state;
+	snprintf(path, sizeof path, "%s/keep.motion", tu_tmpdir());
+	tu_make_example(&walk, AMB_WALK, "weight", "light", 0);
+	tu_make_example(&run, AMB_RUN, "weight", "heavy", 1);
+	assert_int_equal(amb_example_save(&walk, path), 0);
+	assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+	lim = old;
+	lim.rlim_cur = 100; /* far less than an example */
+	signal(SIGXFSZ, SIG_IGN);
+	assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+	rc = amb_example_save(&run, path);
+	err = errno;
+	assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+	signal(SIGXFSZ, SIG_DFL);
+	assert_int_equal(rc, -1);
+	assert_int_equal(err, EFBIG);
+	assert_int_equal(amb_example_load(path, &back, &d), 0);
+	assert_int_equal(back.gait, AMB_WALK);
+	assert_int_equal(memcmp(&back.joint, &walk.joint, sizeof walk.joint), 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_names),     cmocka_unit_test(test_eval_and_mirror),
 		cmocka_unit_test(test_round_trip), cmocka_unit_test(test_rejects),
 		cmocka_unit_test(test_library),   cmocka_unit_test(test_load_dir),
+		cmocka_unit_test(test_failed_save_keeps_old),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
