@@ -31,13 +31,14 @@ static void assert_positive(const char *out, const char *key)
 static void test_core_baselines(void **state)
 {
 	static const char *const keys[] = {
-		"baseline_ns", "speedup_changing", "competent_ns_fixed", "competent_ns_changing",
-		"speedup_changing_competent", "speedup_fixed_competent",
+	    "baseline_ns",	     "speedup_changing",	   "competent_ns_fixed",
+	    "competent_ns_changing", "speedup_changing_competent", "speedup_fixed_competent",
 	};
 	char *out = NULL;
 	double ratio;
 	(void)state;
-	assert_int_equal(tu_run(&out, NULL, "%s bench --only core --quick --json", AMBLER_TEST_BINARY), 0);
+	assert_int_equal(
+	    tu_run(&out, NULL, "%s bench --only core --quick --json", AMBLER_TEST_BINARY), 0);
 	for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
 		assert_positive(out, keys[i]);
 	assert_true(json_value(out, "competent_max_diff_deg") <= 1e-9);
@@ -51,13 +52,15 @@ static void test_core_baselines(void **state)
 static void test_bus_baselines(void **state)
 {
 	static const char *const keys[] = {
-		"bus_encode_per_s", "bus_decode_per_s", "bus_cycles_per_s_inproc",
-		"bus_cycles_per_s_pty", "bus_paced_cycles_per_s", "bus_paced_fraction_of_wire",
-		"bus_paced_cycles_per_s_pty", "bus_paced_fraction_of_wire_pty",
+	    "bus_encode_per_s",		  "bus_decode_per_s",
+	    "bus_cycles_per_s_inproc",	  "bus_cycles_per_s_pty",
+	    "bus_paced_cycles_per_s",	  "bus_paced_fraction_of_wire",
+	    "bus_paced_cycles_per_s_pty", "bus_paced_fraction_of_wire_pty",
 	};
 	char *out = NULL, key[96];
 	(void)state;
-	assert_int_equal(tu_run(&out, NULL, "%s bench --only bus --quick --json", AMBLER_TEST_BINARY), 0);
+	assert_int_equal(
+	    tu_run(&out, NULL, "%s bench --only bus --quick --json", AMBLER_TEST_BINARY), 0);
 	for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
 		double ours = json_value(out, keys[i]), plain, ratio;
 		assert_positive(out, keys[i]);
@@ -92,9 +95,9 @@ static void test_run_section(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_run_section),
-		cmocka_unit_test(test_core_baselines),
-		cmocka_unit_test(test_bus_baselines),
+	    cmocka_unit_test(test_run_section),
+	    cmocka_unit_test(test_core_baselines),
+	    cmocka_unit_test(test_bus_baselines),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -238,7 +238,7 @@ static void test_load_dir(void **state)
 static void test_failed_save_keeps_old(void **state)
 {
 	struct amb_example walk, run, back;
-	struct amb_diag d = { 0 };
+	struct amb_diag d = {0};
 	struct rlimit old, lim;
 	char path[512];
 	int rc, err;
@@ -266,10 +266,13 @@ static void test_failed_save_keeps_old(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_names),     cmocka_unit_test(test_eval_and_mirror),
-		cmocka_unit_test(test_round_trip), cmocka_unit_test(test_rejects),
-		cmocka_unit_test(test_library),   cmocka_unit_test(test_load_dir),
-		cmocka_unit_test(test_failed_save_keeps_old),
+	    cmocka_unit_test(test_names),
+	    cmocka_unit_test(test_eval_and_mirror),
+	    cmocka_unit_test(test_round_trip),
+	    cmocka_unit_test(test_rejects),
+	    cmocka_unit_test(test_library),
+	    cmocka_unit_test(test_load_dir),
+	    cmocka_unit_test(test_failed_save_keeps_old),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

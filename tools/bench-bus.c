@@ -159,7 +159,8 @@ static int bench_codec(struct bench_report *r, double run_s)
 	ours = (double)n / dt;
 	plain = plain_decode_per_s(p, stream, len, run_s);
 	if (plain < 0) {
-		cli_error("bench: the plain decoder reads the status packets otherwise than the codec");
+		cli_error(
+		    "bench: the plain decoder reads the status packets otherwise than the codec");
 		return -1;
 	}
 	add_vs_plain(r, "bus_decode_per_s", ours, plain, "1/s", "bus: status packets decoded",
@@ -272,8 +273,7 @@ static int bench_inproc(struct bench_report *r, double run_s, double *plain_wire
 	bench_add(r, "bus_wire_limit_cycles_per_s", 1.0 / c.wire_s, "1/s",
 		  "bus: baseline, that cycle's limit on a 1 Mbps wire");
 	add_vs_plain(r, "bus_paced_cycles_per_s", paced.per_s, plain_paced.per_s, "1/s",
-		     "bus: cycles paced at 1 Mbps, in-process",
-		     "paced in-process cycles");
+		     "bus: cycles paced at 1 Mbps, in-process", "paced in-process cycles");
 	add_vs_plain(r, "bus_paced_fraction_of_wire", paced.per_s * paced.wire_s,
 		     plain_paced.per_s * plain_paced.wire_s, "",
 		     "bus: paced in-process / wire limit (target >= 0.9)",
@@ -346,12 +346,10 @@ static int bench_pty(struct bench_report *r, double run_s, int pace, double plai
 	plain.wire_s = plain_wire_s;
 	if (!pace) {
 		add_vs_plain(r, "bus_cycles_per_s_pty", c.per_s, plain.per_s, "1/s",
-			     "bus: pose + positions cycles, 12 servos, over a pty",
-			     "pty cycles");
+			     "bus: pose + positions cycles, 12 servos, over a pty", "pty cycles");
 	} else {
 		add_vs_plain(r, "bus_paced_cycles_per_s_pty", c.per_s, plain.per_s, "1/s",
-			     "bus: cycles paced at 1 Mbps, over a pty",
-			     "paced pty cycles");
+			     "bus: cycles paced at 1 Mbps, over a pty", "paced pty cycles");
 		add_vs_plain(r, "bus_paced_fraction_of_wire_pty", c.per_s * c.wire_s,
 			     plain.per_s * plain.wire_s, "", "bus: paced pty / wire limit",
 			     "paced pty / wire limit");

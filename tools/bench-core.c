@@ -19,8 +19,8 @@
 #include <string.h>
 
 #define DT_S 0.01
-#define TRACE 4096	    /* frames of parameters replayed by the second baseline */
-#define AGREE_DEG 1e-9	    /* the second baseline must match amb_synth this closely */
+#define TRACE 4096     /* frames of parameters replayed by the second baseline */
+#define AGREE_DEG 1e-9 /* the second baseline must match amb_synth this closely */
 
 struct baseline_ex {
 	int gait, harmonics, axis_end[AMB_MAX_AXES]; /* -1 none, 0 low, 1 high */
@@ -103,7 +103,8 @@ static void competent_init(struct competent *c, const struct amb_motion_lib *lib
 		const struct amb_example *ex = amb_motion_lib_get(lib, e);
 		c->gait_ex[ex->gait][c->gait_n[ex->gait]++] = e;
 		for (int a = 0; a < c->n_axes; a++) {
-			const struct amb_trait *t = amb_example_trait(ex, amb_motion_lib_axis_name(lib, a));
+			const struct amb_trait *t =
+			    amb_example_trait(ex, amb_motion_lib_axis_name(lib, a));
 			if (t && t->high)
 				c->high[ex->gait][a] = e;
 			else if (t)
@@ -115,7 +116,7 @@ static void competent_init(struct competent *c, const struct amb_motion_lib *lib
 static void competent_pose(const struct competent *c, double gait, const double *trait,
 			   double phase, double pose[AMB_JOINTS])
 {
-	double w[64] = { 0 }, gw[AMB_GAITS], x = 2.0 * M_PI * phase;
+	double w[64] = {0}, gw[AMB_GAITS], x = 2.0 * M_PI * phase;
 	gait_mix(gait, gw);
 	for (int g = 0; g < AMB_GAITS; g++) {
 		int active = 0;
@@ -289,7 +290,8 @@ int bench_core(struct bench_report *r, int quick)
 	disagree = fmax(competent_disagreement(&comp, trace_fixed),
 			competent_disagreement(&comp, trace_changing));
 	if (!(disagree <= AGREE_DEG)) {
-		cli_error("bench: the competent baseline differs from the synthesizer by %g deg", disagree);
+		cli_error("bench: the competent baseline differs from the synthesizer by %g deg",
+			  disagree);
 		goto out;
 	}
 

@@ -157,7 +157,8 @@ static int host_send(struct plain_host *h, const uint8_t *buf, size_t n)
 	if (h->sim) {
 		catch_up(h);
 		/* the servos act once the last byte is in: 10 bits a byte */
-		amb_sim_advance(h->sim, amb_sim_time(h->sim) + (double)n * 10.0 / amb_sim_baud(h->sim));
+		amb_sim_advance(h->sim,
+				amb_sim_time(h->sim) + (double)n * 10.0 / amb_sim_baud(h->sim));
 		amb_sim_input(h->sim, buf, n);
 		return 0;
 	}
@@ -183,7 +184,7 @@ static size_t host_recv(struct plain_host *h, uint8_t *buf, size_t n)
 			return 0;
 		if (h->pace) { /* sleep until the bytes are in, on the wall clock */
 			uint64_t t = h->wall0_ns + (uint64_t)((due - h->sim0_s) * 1e9);
-			struct timespec ts = { (time_t)(t / 1000000000u), (long)(t % 1000000000u) };
+			struct timespec ts = {(time_t)(t / 1000000000u), (long)(t % 1000000000u)};
 			while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR)
 				;
 		}
@@ -191,7 +192,7 @@ static size_t host_recv(struct plain_host *h, uint8_t *buf, size_t n)
 		return amb_sim_output(h->sim, buf, n);
 	}
 	while (got < n) {
-		struct pollfd pfd = { .fd = h->fd, .events = POLLIN };
+		struct pollfd pfd = {.fd = h->fd, .events = POLLIN};
 		ssize_t r;
 		if (poll(&pfd, 1, PTY_TIMEOUT_MS) <= 0)
 			break;
@@ -238,7 +239,7 @@ static int plain_cycles(struct plain_host *h, double run_s, struct bench_cycles 
 
 int plain_cycles_inproc(struct amb_sim *sim, int pace, double run_s, struct bench_cycles *out)
 {
-	struct plain_host h = { .sim = sim, .fd = -1, .pace = pace };
+	struct plain_host h = {.sim = sim, .fd = -1, .pace = pace};
 	h.wall0_ns = bench_now_ns();
 	h.sim0_s = amb_sim_time(sim);
 	return plain_cycles(&h, run_s, out);
@@ -246,7 +247,7 @@ int plain_cycles_inproc(struct amb_sim *sim, int pace, double run_s, struct benc
 
 int plain_cycles_pty(const char *path, double run_s, struct bench_cycles *out)
 {
-	struct plain_host h = { .fd = open(path, O_RDWR | O_NOCTTY | O_NONBLOCK) };
+	struct plain_host h = {.fd = open(path, O_RDWR | O_NOCTTY | O_NONBLOCK)};
 	struct termios tio;
 	int rc;
 	if (h.fd < 0)

@@ -163,31 +163,31 @@ static int one_rate(struct bench_report *r, const char *puppet, double rate, lon
 	n = period_errors(b->t, b->n, 1.0 / rate, err);
 	add_at_rate(r, hz, "run_rate_hz", "run loop", "achieved rate",
 		    elapsed > 0 ? (double)(b->n - 1) / elapsed : 0, "Hz");
-	add_at_rate(r, hz, "run_jitter_p50_us", "run loop", "period error p50",
-		    pct(err, n, 0.5), "us");
-	add_at_rate(r, hz, "run_jitter_p99_us", "run loop", "period error p99",
-		    pct(err, n, 0.99), "us");
-	add_at_rate(r, hz, "run_jitter_max_us", "run loop", "period error max", err[n - 1],
+	add_at_rate(r, hz, "run_jitter_p50_us", "run loop", "period error p50", pct(err, n, 0.5),
 		    "us");
+	add_at_rate(r, hz, "run_jitter_p99_us", "run loop", "period error p99", pct(err, n, 0.99),
+		    "us");
+	add_at_rate(r, hz, "run_jitter_max_us", "run loop", "period error max", err[n - 1], "us");
 	add_at_rate(r, hz, "run_overruns", "run loop", "overruns", (double)tm.overruns, "");
 	add_at_rate(r, hz, "run_cpu_us_per_cycle", "run loop", "CPU per cycle (with the simulator)",
 		    b->n > 1 ? (b->cpu_last - b->cpu_first) / (double)(b->n - 1) * 1e6 : 0, "us");
 	qsort(b->write_us, (size_t)b->writes, sizeof b->write_us[0], cmp_double);
-	add_at_rate(r, hz, "run_eval_to_write_p50_us", "run loop", "pose evaluation to sync write, p50",
-		    pct(b->write_us, b->writes, 0.5), "us");
-	add_at_rate(r, hz, "run_eval_to_write_p99_us", "run loop", "pose evaluation to sync write, p99",
-		    pct(b->write_us, b->writes, 0.99), "us");
-	add_at_rate(r, hz, "run_eval_to_write_max_us", "run loop", "pose evaluation to sync write, max",
-		    b->write_us[b->writes - 1], "us");
+	add_at_rate(r, hz, "run_eval_to_write_p50_us", "run loop",
+		    "pose evaluation to sync write, p50", pct(b->write_us, b->writes, 0.5), "us");
+	add_at_rate(r, hz, "run_eval_to_write_p99_us", "run loop",
+		    "pose evaluation to sync write, p99", pct(b->write_us, b->writes, 0.99), "us");
+	add_at_rate(r, hz, "run_eval_to_write_max_us", "run loop",
+		    "pose evaluation to sync write, max", b->write_us[b->writes - 1], "us");
 
 	/* Baseline: a bare loop of absolute sleeps at the same rate. */
 	sleep_baseline(rate, b->n, b->t);
 	n = period_errors(b->t, b->n, 1.0 / rate, err);
 	add_at_rate(r, hz, "run_baseline_jitter_p50_us", base, "period error p50", pct(err, n, 0.5),
 		    "us");
-	add_at_rate(r, hz, "run_baseline_jitter_p99_us", base, "period error p99", pct(err, n, 0.99),
+	add_at_rate(r, hz, "run_baseline_jitter_p99_us", base, "period error p99",
+		    pct(err, n, 0.99), "us");
+	add_at_rate(r, hz, "run_baseline_jitter_max_us", base, "period error max", err[n - 1],
 		    "us");
-	add_at_rate(r, hz, "run_baseline_jitter_max_us", base, "period error max", err[n - 1], "us");
 	rc = 0;
 out:
 	amb_loop_free(b->loop);

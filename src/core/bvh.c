@@ -420,7 +420,8 @@ static double (*alloc_transforms(const struct amb_bvh *b))[12]
 	return malloc((size_t)(b->n_joints ? b->n_joints : 1) * sizeof(double[12]));
 }
 
-/* Every joint's world transform at frame (caller frees), or NULL: ENOMEM, or EINVAL for a bad frame. */
+/* Every joint's world transform at frame (caller frees), or NULL: ENOMEM, or EINVAL for a bad
+ * frame. */
 static double (*frame_transforms(const struct amb_bvh *b, int frame))[12]
 {
 	double(*g)[12] = alloc_transforms(b);

@@ -139,10 +139,10 @@ struct example_parser {
 	struct amb_lines L;
 	struct amb_example *ex;
 	int seen_joint[AMB_JOINTS];
-	int cur;			   /* joint block open, or -1 */
-	int got_mean, got_cos, got_sin;	   /* for the current joint */
+	int cur;			/* joint block open, or -1 */
+	int got_mean, got_cos, got_sin; /* for the current joint */
 	int have_gait, have_period, have_harm;
-	int right_mode;			   /* 0 not yet, 1 offset, 2 explicit */
+	int right_mode; /* 0 not yet, 1 offset, 2 explicit */
 	int footfall_seen[AMB_LEGS], n_footfalls;
 };
 
@@ -153,12 +153,15 @@ static int parse_magic(struct example_parser *P, const char *key)
 	double v;
 	const char *tok = amb_lines_token(L);
 	if (strcmp(key, FORMAT_MAGIC) != 0)
-		return amb_lines_error(L, AMB_EPARSE, "not an ambler motion file (expected '%s %d' first)",
+		return amb_lines_error(L, AMB_EPARSE,
+				       "not an ambler motion file (expected '%s %d' first)",
 				       FORMAT_MAGIC, FORMAT_VERSION);
 	if (!tok || amb_parse_double(tok, &v) < 0 || amb_lines_token(L))
-		return amb_lines_error(L, AMB_EPARSE, "%s: expected a version number", FORMAT_MAGIC);
+		return amb_lines_error(L, AMB_EPARSE, "%s: expected a version number",
+				       FORMAT_MAGIC);
 	if (v != FORMAT_VERSION)
-		return amb_lines_error(L, AMB_EVERSION, "version %g not supported (this is version %d)", v,
+		return amb_lines_error(L, AMB_EVERSION,
+				       "version %g not supported (this is version %d)", v,
 				       FORMAT_VERSION);
 	return 0;
 }
@@ -178,16 +181,19 @@ static int parse_joint_body(struct example_parser *P, const char *key)
 	if (*flag)
 		return amb_lines_error(L, AMB_EPARSE, "%s given twice", field);
 	if (!P->have_harm)
-		return amb_lines_error(L, AMB_EPARSE, "%s: 'harmonics' must come before the joints", field);
-	v = key[0] == 'm' ? &ex->joint[P->cur].mean_deg
-	  : key[0] == 'c' ? ex->joint[P->cur].cos_deg : ex->joint[P->cur].sin_deg;
+		return amb_lines_error(L, AMB_EPARSE, "%s: 'harmonics' must come before the joints",
+				       field);
+	v = key[0] == 'm'   ? &ex->joint[P->cur].mean_deg
+	    : key[0] == 'c' ? ex->joint[P->cur].cos_deg
+			    : ex->joint[P->cur].sin_deg;
 	n = key[0] == 'm' ? 1 : ex->harmonics;
 	if (parse_values(L, field, v, n) < 0)
 		return -1;
 	for (int k = 0; k < n; k++)
 		if (fabs(v[k]) > AMB_COEF_MAX_DEG)
-			return amb_lines_error(L, AMB_EPARSE, "%s: value %d (%g) is beyond +-%g degrees",
-					       field, k + 1, v[k], AMB_COEF_MAX_DEG);
+			return amb_lines_error(L, AMB_EPARSE,
+					       "%s: value %d (%g) is beyond +-%g degrees", field,
+					       k + 1, v[k], AMB_COEF_MAX_DEG);
 	*flag = 1;
 	return 0;
 }
@@ -210,10 +216,13 @@ static int parse_trait(struct example_parser *P)
 	const char *axis = amb_lines_token(L), *label = amb_lines_token(L);
 	const char *end = amb_lines_token(L);
 	struct amb_trait *t;
-	if (!axis || !label || !end || amb_lines_token(L) || (strcmp(end, "low") && strcmp(end, "high")))
-		return amb_lines_error(L, AMB_EPARSE, "trait: expected 'trait AXIS LABEL low|high'");
+	if (!axis || !label || !end || amb_lines_token(L) ||
+	    (strcmp(end, "low") && strcmp(end, "high")))
+		return amb_lines_error(L, AMB_EPARSE,
+				       "trait: expected 'trait AXIS LABEL low|high'");
 	if (!valid_name(axis) || !valid_name(label))
-		return amb_lines_error(L, AMB_EPARSE, "trait: names use a-z, 0-9, '-', '_' (at most %d chars)",
+		return amb_lines_error(L, AMB_EPARSE,
+				       "trait: names use a-z, 0-9, '-', '_' (at most %d chars)",
 				       AMB_NAME_MAX - 1);
 	if (amb_example_trait(ex, axis))
 		return amb_lines_error(L, AMB_EPARSE, "trait: axis '%s' given twice", axis);
@@ -234,7 +243,8 @@ static int parse_period(struct example_parser *P)
 	if (parse_values(&P->L, "period_s", &ex->period_s, 1) < 0)
 		return -1;
 	if (!(ex->period_s >= AMB_PERIOD_MIN_S && ex->period_s <= AMB_PERIOD_MAX_S))
-		return amb_lines_error(&P->L, AMB_EPARSE, "period_s: %g s: must be positive and within %g .. %g s",
+		return amb_lines_error(&P->L, AMB_EPARSE,
+				       "period_s: %g s: must be positive and within %g .. %g s",
 				       ex->period_s, AMB_PERIOD_MIN_S, AMB_PERIOD_MAX_S);
 	P->have_period = 1;
 	return 0;
@@ -248,7 +258,8 @@ static int parse_harmonics(struct example_parser *P)
 	if (parse_values(&P->L, "harmonics", &v, 1) < 0)
 		return -1;
 	if (v != floor(v) || v < 1 || v > AMB_MAX_HARMONICS)
-		return amb_lines_error(&P->L, AMB_EPARSE, "harmonics: expected a whole number 1..%d",
+		return amb_lines_error(&P->L, AMB_EPARSE,
+				       "harmonics: expected a whole number 1..%d",
 				       AMB_MAX_HARMONICS);
 	P->ex->harmonics = (int)v;
 	P->have_harm = 1;
@@ -274,8 +285,9 @@ static int parse_footfall(struct example_parser *P)
 	if (parse_values(L, "footfall", v, 2) < 0)
 		return -1;
 	if (v[0] < 0 || v[0] >= 1 || v[1] <= 0 || v[1] >= 1)
-		return amb_lines_error(L, AMB_EPARSE,
-				       "footfall %s: strike phase must be in [0,1), duty factor in (0,1)", leg);
+		return amb_lines_error(
+		    L, AMB_EPARSE,
+		    "footfall %s: strike phase must be in [0,1), duty factor in (0,1)", leg);
 	P->ex->footfall[l].strike_phase = v[0];
 	P->ex->footfall[l].duty_factor = v[1];
 	P->footfall_seen[l] = 1;
@@ -298,7 +310,8 @@ static int parse_right(struct example_parser *P)
 	} else if (mode && !strcmp(mode, "explicit") && !amb_lines_token(L)) {
 		P->right_mode = 2;
 	} else {
-		return amb_lines_error(L, AMB_EPARSE, "right: expected 'offset PHASE' or 'explicit'");
+		return amb_lines_error(L, AMB_EPARSE,
+				       "right: expected 'offset PHASE' or 'explicit'");
 	}
 	return 0;
 }
@@ -310,13 +323,16 @@ static int parse_joint(struct example_parser *P)
 	const char *jn = amb_lines_token(L);
 	int j = jn ? amb_joint_from_name(jn) : -1;
 	if (j < 0 || amb_lines_token(L))
-		return amb_lines_error(L, AMB_EPARSE, "joint: expected a joint name such as lf.elbow");
-	if (!P->right_mode)
 		return amb_lines_error(L, AMB_EPARSE,
-				       "joint %s: 'right offset|explicit' must come before the joints", jn);
+				       "joint: expected a joint name such as lf.elbow");
+	if (!P->right_mode)
+		return amb_lines_error(
+		    L, AMB_EPARSE, "joint %s: 'right offset|explicit' must come before the joints",
+		    jn);
 	if (P->right_mode == 1 && j >= AMB_SIDE_JOINTS)
-		return amb_lines_error(L, AMB_EINCONSISTENT,
-				       "joint %s: right side is made from the left by 'right offset'", jn);
+		return amb_lines_error(
+		    L, AMB_EINCONSISTENT,
+		    "joint %s: right side is made from the left by 'right offset'", jn);
 	if (P->seen_joint[j])
 		return amb_lines_error(L, AMB_EPARSE, "joint %s given twice", jn);
 	P->seen_joint[j] = 1;
@@ -329,12 +345,13 @@ static const struct {
 	const char *key;
 	int (*parse)(struct example_parser *P);
 } example_fields[] = {
-	{ "gait", parse_gait },		  { "trait", parse_trait },	{ "period_s", parse_period },
-	{ "harmonics", parse_harmonics }, { "source", parse_source },	{ "footfall", parse_footfall },
-	{ "right", parse_right },	  { "joint", parse_joint },
+    {"gait", parse_gait},	    {"trait", parse_trait},   {"period_s", parse_period},
+    {"harmonics", parse_harmonics}, {"source", parse_source}, {"footfall", parse_footfall},
+    {"right", parse_right},	    {"joint", parse_joint},
 };
 
-/* One line after the first. Joint body lines must follow their joint line; anything else closes it. */
+/* One line after the first. Joint body lines must follow their joint line; anything else closes it.
+ */
 static int parse_line(struct example_parser *P, const char *key)
 {
 	if (!strcmp(key, "mean") || !strcmp(key, "cos") || !strcmp(key, "sin"))
@@ -342,7 +359,10 @@ static int parse_line(struct example_parser *P, const char *key)
 	if (P->cur >= 0 && !(P->got_mean && P->got_cos && P->got_sin))
 		return amb_lines_error(&P->L, AMB_EPARSE, "joint %s: missing %s before '%s'",
 				       amb_joint_name(P->cur),
-				       !P->got_mean ? "mean" : !P->got_cos ? "cos" : "sin", key);
+				       !P->got_mean  ? "mean"
+				       : !P->got_cos ? "cos"
+						     : "sin",
+				       key);
 	for (size_t i = 0; i < sizeof example_fields / sizeof example_fields[0]; i++)
 		if (!strcmp(key, example_fields[i].key))
 			return example_fields[i].parse(P);
@@ -352,26 +372,33 @@ static int parse_line(struct example_parser *P, const char *key)
 /* After the last line: everything required is there and consistent. */
 static int check_complete(struct example_parser *P, const char *name, struct amb_diag *d)
 {
-	const char *missing = !P->have_gait ? "gait" : !P->have_period ? "period_s"
-			    : !P->have_harm ? "harmonics" : !P->right_mode ? "right" : NULL;
+	const char *missing = !P->have_gait	? "gait"
+			      : !P->have_period ? "period_s"
+			      : !P->have_harm	? "harmonics"
+			      : !P->right_mode	? "right"
+						: NULL;
 	if (P->cur >= 0 && !(P->got_mean && P->got_cos && P->got_sin))
 		return amb_lines_error(&P->L, AMB_EPARSE, "joint %s: missing %s at end of file",
 				       amb_joint_name(P->cur),
-				       !P->got_mean ? "mean" : !P->got_cos ? "cos" : "sin");
+				       !P->got_mean  ? "mean"
+				       : !P->got_cos ? "cos"
+						     : "sin");
 	if (missing)
 		return amb_diag_set(d, name, 0, AMB_EPARSE, "missing field '%s'", missing);
 	for (int j = 0; j < (P->right_mode == 1 ? AMB_SIDE_JOINTS : AMB_JOINTS); j++)
 		if (!P->seen_joint[j])
-			return amb_diag_set(d, name, 0, AMB_EPARSE, "missing joint %s", amb_joint_name(j));
+			return amb_diag_set(d, name, 0, AMB_EPARSE, "missing joint %s",
+					    amb_joint_name(j));
 	if (P->n_footfalls != 0 && P->n_footfalls != AMB_LEGS)
-		return amb_diag_set(d, name, 0, AMB_EINCONSISTENT, "footfall: give all four legs or none");
+		return amb_diag_set(d, name, 0, AMB_EINCONSISTENT,
+				    "footfall: give all four legs or none");
 	return 0;
 }
 
 int amb_example_parse(const char *text, size_t len, const char *name, struct amb_example *out,
 		      struct amb_diag *d)
 {
-	struct example_parser P = { .cur = -1, .got_mean = 1, .got_cos = 1, .got_sin = 1 };
+	struct example_parser P = {.cur = -1, .got_mean = 1, .got_cos = 1, .got_sin = 1};
 	const char *key;
 	int rc = -1, have_magic = 0;
 

@@ -90,7 +90,7 @@ static double rot_offset(int j, double blade)
 	return j == 0 ? 90.0 + blade : j == 4 ? 90.0 : 180.0;
 }
 
-static const char *const scalar_names[] = { "bias_init", "t_shift", "bias_fix", "scalar_fix", "Ts" };
+static const char *const scalar_names[] = {"bias_init", "t_shift", "bias_fix", "scalar_fix", "Ts"};
 
 /* What the parser of one thesis file has seen so far. */
 struct thesis_parser {
@@ -129,8 +129,11 @@ static int parse_joint_list(struct thesis_parser *P, const char *key)
 static int parse_joint_scalar(struct thesis_parser *P, const char *key, unsigned bit)
 {
 	struct thesis_joint *j = &P->J[P->cur];
-	double *dst = bit == F_BIAS_INIT ? &j->bias_init : bit == F_T_SHIFT ? &j->t_shift
-		    : bit == F_BIAS_FIX ? &j->bias_fix : bit == F_SCALAR_FIX ? &j->scalar_fix : &j->ts;
+	double *dst = bit == F_BIAS_INIT    ? &j->bias_init
+		      : bit == F_T_SHIFT    ? &j->t_shift
+		      : bit == F_BIAS_FIX   ? &j->bias_fix
+		      : bit == F_SCALAR_FIX ? &j->scalar_fix
+					    : &j->ts;
 	char field[48];
 	snprintf(field, sizeof field, "joint %d: %s", P->cur + 1, key);
 	if (j->seen & bit)
@@ -143,14 +146,17 @@ static int parse_joint_scalar(struct thesis_parser *P, const char *key, unsigned
 	return 0;
 }
 
-/* A line with a lone name (such as shld_l_JNT) opens the next joint block: blocks map in file order. */
+/* A line with a lone name (such as shld_l_JNT) opens the next joint block: blocks map in file
+ * order. */
 static int open_block(struct thesis_parser *P, const char *key)
 {
 	if (P->cur >= 0 && P->J[P->cur].seen != F_ALL)
-		return amb_lines_error(&P->L, AMB_EPARSE, "joint block %d (line %d) is incomplete before '%s'",
+		return amb_lines_error(&P->L, AMB_EPARSE,
+				       "joint block %d (line %d) is incomplete before '%s'",
 				       P->cur + 1, P->block_line[P->cur], key);
 	if (P->nj == AMB_SIDE_JOINTS)
-		return amb_lines_error(&P->L, AMB_EPARSE, "more than %d joint blocks", AMB_SIDE_JOINTS);
+		return amb_lines_error(&P->L, AMB_EPARSE, "more than %d joint blocks",
+				       AMB_SIDE_JOINTS);
 	P->cur = P->nj++;
 	P->block_line[P->cur] = P->L.line;
 	return 0;
@@ -163,7 +169,8 @@ static int parse_line(struct thesis_parser *P, const char *key)
 		if (parse_once(P, key, &P->gait_speed, &P->have_speed) < 0)
 			return -1;
 		if (!(P->gait_speed > 0))
-			return amb_lines_error(&P->L, AMB_EPARSE, "gaitSpeed: frames per stride must be positive");
+			return amb_lines_error(&P->L, AMB_EPARSE,
+					       "gaitSpeed: frames per stride must be positive");
 		return 0;
 	}
 	if (!strcmp(key, "sideShift"))
@@ -173,7 +180,8 @@ static int parse_line(struct thesis_parser *P, const char *key)
 			bit = 1u << i;
 	if (bit || !strcmp(key, "amp") || !strcmp(key, "phase")) {
 		if (P->cur < 0)
-			return amb_lines_error(&P->L, AMB_EPARSE, "'%s' before any joint block", key);
+			return amb_lines_error(&P->L, AMB_EPARSE, "'%s' before any joint block",
+					       key);
 		return bit ? parse_joint_scalar(P, key, bit) : parse_joint_list(P, key);
 	}
 	if (!amb_lines_token(&P->L))
@@ -182,7 +190,8 @@ static int parse_line(struct thesis_parser *P, const char *key)
 }
 
 /* After the last line: every field and block there. Sets *K, the harmonics to keep. */
-static int check_complete(const struct thesis_parser *P, const char *name, int *K, struct amb_diag *d)
+static int check_complete(const struct thesis_parser *P, const char *name, int *K,
+			  struct amb_diag *d)
 {
 	if (!P->have_speed || !P->have_shift)
 		return amb_diag_set(d, name, 0, AMB_EPARSE, "missing %s",
@@ -196,11 +205,12 @@ static int check_complete(const struct thesis_parser *P, const char *name, int *
 		for (int b = 0; b < 5; b++)
 			if (!(j->seen & (1u << b)))
 				return amb_diag_set(d, name, P->block_line[i], AMB_EPARSE,
-						    "joint block %d: missing %s", i + 1, scalar_names[b]);
+						    "joint block %d: missing %s", i + 1,
+						    scalar_names[b]);
 		if (!j->n_amp || j->n_amp != j->n_phase)
 			return amb_diag_set(d, name, P->block_line[i], AMB_EINCONSISTENT,
-					    "joint block %d: %d amp and %d phase values", i + 1, j->n_amp,
-					    j->n_phase);
+					    "joint block %d: %d amp and %d phase values", i + 1,
+					    j->n_amp, j->n_phase);
 		if (j->n_amp > *K)
 			*K = j->n_amp;
 	}
@@ -316,7 +326,8 @@ int amb_thesis_parse(const char *text, size_t len, const char *name, const struc
 			goto out;
 		}
 		if (conv > 0) {
-			amb_diag_set(d, name, P->block_line[i], errno, "joint block %d: fit failed", i + 1);
+			amb_diag_set(d, name, P->block_line[i], errno, "joint block %d: fit failed",
+				     i + 1);
 			goto out;
 		}
 		if (rms > worst)

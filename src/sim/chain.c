@@ -357,7 +357,8 @@ struct packet_job {
 	int after_kind[SIM_IDS], nafter;
 };
 
-/* A request the servo could not parse: only the addressed servo complains, and only if it answers at all. */
+/* A request the servo could not parse: only the addressed servo complains, and only if it answers
+ * at all. */
 static int refuse_request(struct amb_sim *sim, const struct packet_job *job, struct sim_servo *s,
 			  int id, unsigned level, struct sim_reply *r)
 {
@@ -467,7 +468,8 @@ static int execute(struct amb_sim *sim, struct packet_job *job, struct sim_servo
 	}
 }
 
-/* The fast sync read's one packet, every servo's piece; servos that stay silent leave theirs out. */
+/* The fast sync read's one packet, every servo's piece; servos that stay silent leave theirs out.
+ */
 static void send_fast_reply(struct amb_sim *sim, const struct sim_reply *replies, int nrep,
 			    uint16_t fast_len)
 {
@@ -485,7 +487,8 @@ static void send_fast_reply(struct amb_sim *sim, const struct sim_reply *replies
 		k++;
 	}
 	if (k > 0)
-		n = amb_proto_fast_sync_status(sim->proto, out, sizeof out, items, (size_t)k, fast_len);
+		n = amb_proto_fast_sync_status(sim->proto, out, sizeof out, items, (size_t)k,
+					       fast_len);
 	if (n > 0) {
 		/* the first servo's return delay and faults stand for the packet */
 		struct sim_reply first = replies[0];
@@ -505,7 +508,8 @@ static void reset_after(struct amb_sim *sim, const struct packet_job *job)
 			reset_servo(sim, s, id, 1);
 		} else {
 			/* Protocol 2.0 0x01/0x02 keep the id; everything else resets it to 1. */
-			int keep_id = job->dxl2 && job->pkt->nparams >= 1 && job->pkt->params[0] != 0xFF;
+			int keep_id =
+			    job->dxl2 && job->pkt->nparams >= 1 && job->pkt->params[0] != 0xFF;
 			reset_servo(sim, s, keep_id ? id : 1, 0);
 		}
 	}
@@ -515,10 +519,10 @@ static void handle_packet(struct amb_sim *sim, const struct amb_packet *pkt)
 {
 	struct sim_reply *replies = sim->replies;
 	struct packet_job job = {
-		.pkt = pkt,
-		.unicast = pkt->id != AMB_ID_BROADCAST,
-		.dxl2 = sim_is_dxl2(sim),
-		.fast = pkt->instr == AMB_INST_FAST_SYNC_READ,
+	    .pkt = pkt,
+	    .unicast = pkt->id != AMB_ID_BROADCAST,
+	    .dxl2 = sim_is_dxl2(sim),
+	    .fast = pkt->instr == AMB_INST_FAST_SYNC_READ,
 	};
 	int nrep = 0;
 
