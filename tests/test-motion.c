@@ -6,11 +6,9 @@
 
 #include <errno.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 
 static void test_names(void **state)
 {
@@ -239,7 +237,6 @@ static void test_failed_save_keeps_old(void **state)
 {
 	struct amb_example walk, run, back;
 	struct amb_diag d = {0};
-	struct rlimit old, lim;
 	char path[512];
 	int rc, err;
 	(void)state;
@@ -247,15 +244,10 @@ static void test_failed_save_keeps_old(void **state)
 	tu_make_example(&walk, AMB_WALK, "weight", "light", 0);
 	tu_make_example(&run, AMB_RUN, "weight", "heavy", 1);
 	assert_int_equal(amb_example_save(&walk, path), 0);
-	assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
-	lim = old;
-	lim.rlim_cur = 100; /* far less than an example */
-	signal(SIGXFSZ, SIG_IGN);
-	assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+	tu_limit_file_size(100); /* far less than an example */
 	rc = amb_example_save(&run, path);
 	err = errno;
-	assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
-	signal(SIGXFSZ, SIG_DFL);
+	tu_limit_file_size(0);
 	assert_int_equal(rc, -1);
 	assert_int_equal(err, EFBIG);
 	assert_int_equal(amb_example_load(path, &back, &d), 0);

@@ -6,11 +6,9 @@
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 
 static void load_preset(const char *name, struct amb_shape *s)
@@ -497,7 +495,6 @@ static void test_failed_save_keeps_old(void **state)
 {
 	struct amb_shape horse, lion, back;
 	struct amb_diag d = {0};
-	struct rlimit old, lim;
 	char dir[512], path[600], *before, *after;
 	size_t len_before, len_after;
 	int rc, err;
@@ -511,16 +508,10 @@ static void test_failed_save_keeps_old(void **state)
 	before = tu_read_file(path, &len_before);
 	assert_true(amb_shape_format(&lion, NULL, 0) > 64);
 
-	/* writes past 64 bytes fail with EFBIG (SIGXFSZ ignored) */
-	assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
-	lim = old;
-	lim.rlim_cur = 64;
-	signal(SIGXFSZ, SIG_IGN);
-	assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+	tu_limit_file_size(64);
 	rc = amb_shape_save(&lion, path);
 	err = errno;
-	assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
-	signal(SIGXFSZ, SIG_DFL);
+	tu_limit_file_size(0);
 	assert_int_equal(rc, -1);
 	assert_int_equal(err, EFBIG);
 

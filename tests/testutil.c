@@ -6,7 +6,9 @@
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <signal.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -134,4 +136,25 @@ struct amb_motion_lib *tu_make_library(void)
 				fail_msg("tu_make_library: %s", d.msg);
 		}
 	return lib;
+}
+
+void tu_limit_file_size(long bytes)
+{
+	static struct rlimit saved;
+	static int limited;
+	struct rlimit lim;
+	int err = errno;
+	if (bytes > 0 && !limited) {
+		assert_int_equal(getrlimit(RLIMIT_FSIZE, &saved), 0);
+		lim = saved;
+		lim.rlim_cur = (rlim_t)bytes;
+		signal(SIGXFSZ, SIG_IGN);
+		assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+		limited = 1;
+	} else if (bytes <= 0 && limited) {
+		assert_int_equal(setrlimit(RLIMIT_FSIZE, &saved), 0);
+		signal(SIGXFSZ, SIG_DFL);
+		limited = 0;
+	}
+	errno = err;
 }

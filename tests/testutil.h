@@ -34,4 +34,10 @@ void tu_make_example(struct amb_example *ex, int gait, const char *axis, const c
 /* The 12 examples walk/trot/run x light/heavy/young/old of tu_make_example. */
 struct amb_motion_lib *tu_make_library(void);
 
+/*
+ * Make writes past bytes fail (EFBIG; SIGXFSZ ignored), to cut a save short;
+ * tu_limit_file_size(0) lifts the limit again. Keeps errno.
+ */
+void tu_limit_file_size(long bytes);
+
 #endif
