@@ -76,6 +76,44 @@ static void baseline_pose(const struct baseline_ex *ex, int n, int n_axes, doubl
 	}
 }
 
+/* The thesis's amplitude/phase form of every example in the library. */
+static void b5_table(const struct amb_motion_lib *lib, struct baseline_ex *bx)
+{
+	int n_axes = amb_motion_lib_axes(lib);
+	for (int e = 0; e < amb_motion_lib_count(lib); e++) {
+		const struct amb_example *ex = amb_motion_lib_get(lib, e);
+		bx[e].gait = ex->gait;
+		bx[e].harmonics = ex->harmonics;
+		bx[e].period_s = ex->period_s;
+		for (int a = 0; a < n_axes; a++) {
+			const struct amb_trait *t =
+			    amb_example_trait(ex, amb_motion_lib_axis_name(lib, a));
+			bx[e].axis_end[a] = t ? t->high : -1;
+		}
+		for (int j = 0; j < AMB_JOINTS; j++) {
+			bx[e].mean[j] = ex->joint[j].mean_deg;
+			for (int k = 0; k < ex->harmonics; k++) {
+				double a = ex->joint[j].cos_deg[k], b = ex->joint[j].sin_deg[k];
+				bx[e].amp[j][k] = hypot(a, b);
+				bx[e].phase[j][k] = atan2(-b, a);
+			}
+		}
+	}
+}
+
+/* Time per pose of B.5 as written, the first trait alternating every frame. */
+static double b5_ns(const struct baseline_ex *bx, int n, int n_axes, long frames, double *sink)
+{
+	double pose[AMB_JOINTS], trait[AMB_MAX_AXES] = {0};
+	uint64_t t0 = bench_now_ns();
+	for (long i = 0; i < frames; i++) {
+		trait[0] = (i & 1) ? 40.0 : -40.0;
+		baseline_pose(bx, n, n_axes, (double)i * DT_S, 0.5, trait, pose);
+		*sink += pose[i & 15];
+	}
+	return (double)(bench_now_ns() - t0) / (double)frames;
+}
+
 /*
  * The second baseline: the thesis's weights (4.5.2) recomputed every frame,
  * only the examples with non-zero weight evaluated, each harmonic term with
@@ -237,9 +275,8 @@ int bench_core(struct bench_report *r, int quick)
 	struct trace_frame *trace_fixed = NULL, *trace_changing = NULL;
 	struct competent comp;
 	const char *dir = cli_data_path("motions");
-	long frames = quick ? 20000 : 400000, base_frames = frames / 20;
-	double pose[AMB_JOINTS], sink = 0, trait[AMB_MAX_AXES] = { 0 };
-	uint64_t t0;
+	long frames = quick ? 20000 : 400000;
+	double sink = 0;
 	double fixed_ns, changing_ns, base_ns, run_ns, comp_fixed_ns, comp_changing_ns, disagree;
 	int n, n_axes, weight, rc = -1;
 
@@ -258,24 +295,7 @@ int bench_core(struct bench_report *r, int quick)
 		cli_error("bench: needs a library with a weight axis and at most 64 examples");
 		goto out;
 	}
-	for (int e = 0; e < n; e++) {
-		const struct amb_example *ex = amb_motion_lib_get(lib, e);
-		bx[e].gait = ex->gait;
-		bx[e].harmonics = ex->harmonics;
-		bx[e].period_s = ex->period_s;
-		for (int a = 0; a < n_axes; a++) {
-			const struct amb_trait *t = amb_example_trait(ex, amb_motion_lib_axis_name(lib, a));
-			bx[e].axis_end[a] = t ? t->high : -1;
-		}
-		for (int j = 0; j < AMB_JOINTS; j++) {
-			bx[e].mean[j] = ex->joint[j].mean_deg;
-			for (int k = 0; k < ex->harmonics; k++) {
-				double a = ex->joint[j].cos_deg[k], b = ex->joint[j].sin_deg[k];
-				bx[e].amp[j][k] = hypot(a, b);
-				bx[e].phase[j][k] = atan2(-b, a);
-			}
-		}
-	}
+	b5_table(lib, bx);
 	amb_synth_init_param(s, AMB_P_GAIT, 0.5);
 
 	/* The second baseline is a fair competitor only if it computes the same poses. */
@@ -309,13 +329,7 @@ int bench_core(struct bench_report *r, int quick)
 	}
 	changing_ns = synth_ns(s, frames, weight, &sink);
 
-	t0 = bench_now_ns();
-	for (long i = 0; i < base_frames; i++) {
-		trait[0] = (i & 1) ? 40.0 : -40.0;
-		baseline_pose(bx, n, n_axes, (double)i * DT_S, 0.5, trait, pose);
-		sink += pose[i & 15];
-	}
-	base_ns = (double)(bench_now_ns() - t0) / (double)base_frames;
+	base_ns = b5_ns(bx, n, n_axes, frames / 20, &sink);
 
 	comp_fixed_ns = competent_ns(&comp, trace_fixed, frames / 4, &sink);
 	comp_changing_ns = competent_ns(&comp, trace_changing, frames / 4, &sink);
@@ -327,15 +341,15 @@ int bench_core(struct bench_report *r, int quick)
 	bench_add(r, "speedup_changing", base_ns / changing_ns, "x", "speed-up over the baseline, changing parameters");
 	bench_add(r, "speedup_fixed", base_ns / fixed_ns, "x", "speed-up over the baseline, fixed parameters");
 	bench_add(r, "competent_ns_fixed", comp_fixed_ns, "ns",
-		  "baseline 2: non-zero weights only, sincos per term, fixed");
+		  "competent baseline: non-zero weights, sincos per term, fixed");
 	bench_add(r, "competent_ns_changing", comp_changing_ns, "ns",
-		  "baseline 2: the same, parameters changing every frame");
+		  "competent baseline: parameters changing every frame");
 	bench_add(r, "competent_max_diff_deg", disagree, "deg",
-		  "baseline 2: largest difference from amb_synth's pose");
+		  "competent baseline: largest difference from amb_synth's pose");
 	bench_add(r, "speedup_changing_competent", comp_changing_ns / changing_ns, "x",
-		  "speed-up over baseline 2, changing parameters");
+		  "speed-up over the competent baseline, changing parameters");
 	bench_add(r, "speedup_fixed_competent", comp_fixed_ns / fixed_ns, "x",
-		  "speed-up over baseline 2, fixed parameters");
+		  "speed-up over the competent baseline, fixed parameters");
 	bench_add(r, "core_examples", n, "", "examples in the library");
 	if (sink == 12345.678) /* keeps the loops from being optimised away */
 		cli_error("unlikely");
