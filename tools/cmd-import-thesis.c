@@ -4,7 +4,7 @@
 #include "commands.h"
 
 #include "ambler/thesis.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -32,9 +32,11 @@ int cmd_import_thesis(int argc, char **argv)
 	static const struct option longopts[] = {
 		{ "gait", required_argument, NULL, 'g' },  { "trait", required_argument, NULL, 't' },
 		{ "npts", required_argument, NULL, 'n' },  { "shoulder-blade-offset", required_argument, NULL, 'b' },
-		{ "output", required_argument, NULL, 'o' }, { "help", no_argument, NULL, 'h' },
+		{ "output", required_argument, NULL, 'o' }, CLI_OPT_HELP,
 		{ NULL, 0, NULL, 0 },
 	};
+	struct cli_opts cl = { .shortopts = "o:h", .longopts = longopts, .help = help, .operands = 1,
+			       .operand = "thesis motion FILE" };
 	struct amb_thesis_opts o = { .gait = -1 };
 	struct amb_diag d = { 0 };
 	struct amb_example ex;
@@ -44,38 +46,31 @@ int cmd_import_thesis(int argc, char **argv)
 	char *text;
 	int opt, rc;
 
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'g':
-			o.gait = amb_gait_from_name(optarg);
-			if (o.gait < 0)
-				return cli_usage_error("--gait: expected walk, trot or run");
+			if (cli_parse_gait(optarg, &o.gait))
+				return CLI_EXIT_USAGE;
 			break;
 		case 't':
 			if (cli_parse_traits(optarg, o.traits, &o.n_traits) < 0)
 				return CLI_EXIT_USAGE;
 			break;
 		case 'n':
-			if (cli_parse_double(optarg, &o.npts) < 0 || !(o.npts > 0))
+			if (amb_parse_double(optarg, &o.npts) < 0 || !(o.npts > 0))
 				return cli_usage_error("--npts: expected a positive number");
 			break;
 		case 'b':
-			if (cli_parse_double(optarg, &o.shoulder_blade_offset_deg) < 0)
+			if (amb_parse_double(optarg, &o.shoulder_blade_offset_deg) < 0)
 				return cli_usage_error("--shoulder-blade-offset: expected degrees");
 			break;
 		case 'o':
 			out = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (optind + 1 != argc)
-		return cli_usage_error("expected one thesis motion FILE");
+	if (opt < 0)
+		return cl.status;
 	if (o.gait < 0 || !out)
 		return cli_usage_error("--gait and -o are required");
 	text = amb_read_file(argv[optind], &len);
