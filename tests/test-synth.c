@@ -6,6 +6,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -214,6 +215,189 @@ static void test_no_jumps(void **state)
 	assert_true(coarse < 5.0);
 }
 
+/* The shipped motion library: real gaits, the accelerations a puppet sees. */
+static struct amb_motion_lib *shipped_library(void)
+{
+	struct amb_motion_lib *l = amb_motion_lib_new();
+	struct amb_diag d = { 0 };
+	char dir[512];
+	snprintf(dir, sizeof dir, "%s/data/motions", AMBLER_TEST_SOURCE_DIR);
+	if (!l || amb_motion_lib_load_dir(l, dir, &d) < 0)
+		fail_msg("%s: %s", dir, d.msg);
+	return l;
+}
+
+#define ACC_DT 1e-4 /* finite-difference step: far below any ramp or stride */
+
+/* Joint accelerations by second differences at ACC_DT. */
+struct acc_meter {
+	double p0[AMB_JOINTS], p1[AMB_JOINTS];
+	int n;
+};
+
+/* Advance s by ACC_DT, and return the largest |acceleration| of any joint (deg/s²)
+ * once two earlier samples are known (0 before). */
+static double acc_step(struct acc_meter *m, struct amb_synth *s)
+{
+	double p[AMB_JOINTS], worst = 0;
+	amb_synth_advance(s, ACC_DT);
+	amb_synth_pose(s, p);
+	if (m->n >= 2)
+		for (int j = 0; j < AMB_JOINTS; j++) {
+			double a = fabs(p[j] - 2 * m->p1[j] + m->p0[j]) / (ACC_DT * ACC_DT);
+			if (a > worst)
+				worst = a;
+		}
+	memcpy(m->p0, m->p1, sizeof p);
+	memcpy(m->p1, p, sizeof p);
+	m->n++;
+	return worst;
+}
+
+/* Largest joint acceleration of the steady gait at parameters v[], over two strides. */
+static double steady_acc(struct amb_motion_lib *l, const double *v, int n_params)
+{
+	struct amb_diag d = { 0 };
+	struct amb_synth *s = amb_synth_new(l, &d);
+	struct acc_meter m = { .n = 0 };
+	double worst = 0, a;
+	long n;
+	for (int p = 0; p < n_params; p++)
+		assert_int_equal(amb_synth_init_param(s, p, v[p]), 0);
+	n = (long)(2 * amb_synth_period_s(s) / ACC_DT);
+	for (long i = 0; i < n; i++)
+		if ((a = acc_step(&m, s)) > worst)
+			worst = a;
+	amb_synth_free(s);
+	return worst;
+}
+
+/* Largest joint acceleration while s slews from its present values to v[] with
+ * the default ramp (and a little after), over the larger steady one. */
+static double change_acc_ratio(struct amb_motion_lib *l, struct amb_synth *s, const double *v, double *abs_acc)
+{
+	double before[AMB_P_COUNT], worst = 0, a, ref;
+	struct acc_meter m = { .n = 0 };
+	int np = amb_synth_params(s);
+	long n = (long)((AMB_SYNTH_DEFAULT_RAMP_S + 0.1) / ACC_DT);
+	for (int p = 0; p < np; p++) {
+		before[p] = amb_synth_get(s, p);
+		if (v[p] != before[p])
+			assert_int_equal(amb_synth_set(s, p, v[p], -1), 0);
+	}
+	/* two samples before the change takes hold, so its first instant is measured */
+	acc_step(&m, s);
+	for (long i = 0; i < n; i++)
+		if ((a = acc_step(&m, s)) > worst)
+			worst = a;
+	assert_false(amb_synth_slewing(s));
+	ref = fmax(steady_acc(l, before, np), steady_acc(l, v, np));
+	*abs_acc = worst;
+	return worst / ref;
+}
+
+/*
+ * Walk to run with the default ramp passes through trot at full slew speed.
+ * Linear gait weights have a corner at trot: the joint velocity steps there
+ * (a finite-difference acceleration of ~60x the run's own). Smooth weights
+ * keep it within 1.5x of the steady gaits', both ways.
+ */
+static void test_walk_to_run_smooth(void **state)
+{
+	struct amb_motion_lib *l = shipped_library();
+	(void)state;
+	for (int dir = 0; dir < 2; dir++)
+		for (int k = 0; k < 8; k++) { /* the change at eight points of the stride */
+			struct amb_diag d = { 0 };
+			struct amb_synth *s = amb_synth_new(l, &d);
+			double v[AMB_P_COUNT], acc, ratio;
+			int np = amb_synth_params(s);
+			assert_int_equal(amb_synth_init_param(s, AMB_P_GAIT, dir ? 2 : 0), 0);
+			amb_synth_advance(s, 1.0 + k * amb_synth_period_s(s) / 8);
+			for (int p = 0; p < np; p++)
+				v[p] = amb_synth_get(s, p);
+			v[AMB_P_GAIT] = dir ? 0 : 2;
+			ratio = change_acc_ratio(l, s, v, &acc);
+			if (k == 0)
+				print_message("%s: largest joint acceleration %.0f deg/s^2, %.2fx the steady gaits'\n",
+					      dir ? "run -> walk" : "walk -> run", acc, ratio);
+			if (ratio > 1.5)
+				fail_msg("%s at stride point %d/8: %.2fx the steady gaits' acceleration",
+					 dir ? "run -> walk" : "walk -> run", k, ratio);
+			amb_synth_free(s);
+		}
+	amb_motion_lib_free(l);
+}
+
+/* Random changes of the gait, the traits and the speed, with the default ramp,
+ * each from a steady gait: never more than 1.5x the steady accelerations. */
+static void check_random_changes(struct amb_motion_lib *l, const char *what)
+{
+	struct amb_diag d = { 0 };
+	struct amb_synth *s = amb_synth_new(l, &d);
+	unsigned seed = 7;
+	double worst = 0;
+	int np = amb_synth_params(s);
+	assert_non_null(s);
+	for (int c = 0; c < 40; c++) {
+		double v[AMB_P_COUNT], acc, ratio;
+		int k = 1 + c % 3; /* one, two or three parameters at once */
+		for (int p = 0; p < np; p++)
+			v[p] = amb_synth_get(s, p);
+		while (k--) {
+			static const int pick[] = { AMB_P_GAIT, AMB_P_GAIT, AMB_P_SPEED_MULT, AMB_P_TRAIT, AMB_P_TRAIT + 1 };
+			double u;
+			int p;
+			seed = seed * 1103515245u + 12345u;
+			p = pick[(seed >> 16) % 5];
+			seed = seed * 1103515245u + 12345u;
+			u = ((seed >> 8) & 0xffff) / 65535.0;
+			if (p == AMB_P_GAIT) /* as often a pure gait as a blend */
+				v[p] = (seed & 1) ? (double)((seed >> 1) % 3) : 2 * u;
+			else if (p == AMB_P_SPEED_MULT)
+				v[p] = 0.6 + 0.9 * u;
+			else
+				v[p] = -50 + 100 * u;
+		}
+		/* from somewhere in the stride */
+		seed = seed * 1103515245u + 12345u;
+		amb_synth_advance(s, 0.2 + ((seed >> 8) & 0xff) / 255.0);
+		ratio = change_acc_ratio(l, s, v, &acc);
+		if (ratio > worst)
+			worst = ratio;
+		if (ratio > 1.5)
+			fail_msg("%s, change %d (gait %g, x%g, %g, %g): %.2fx the steady gaits' acceleration", what, c,
+				 v[AMB_P_GAIT], v[AMB_P_SPEED_MULT], v[AMB_P_TRAIT], v[AMB_P_TRAIT + 1], ratio);
+	}
+	print_message("%s: 40 random changes, largest acceleration %.2fx the steady gaits'\n", what, worst);
+	amb_synth_free(s);
+}
+
+static void test_random_changes_smooth(void **state)
+{
+	struct amb_motion_lib *l = shipped_library();
+	(void)state;
+	check_random_changes(l, "shipped library");
+	check_random_changes(lib, "test library");
+	amb_motion_lib_free(l);
+}
+
+/* The gait weights: exactly the pure gaits at 0, 1, 2, a smoothstep between. */
+static void test_gait_weights(void **state)
+{
+	static const double g[] = { 0, 0.25, 0.5, 1, 1.75, 2 };
+	(void)state;
+	for (size_t i = 0; i < sizeof g / sizeof g[0]; i++) {
+		struct amb_synth *s = new_synth();
+		double u = g[i] <= 1 ? g[i] : g[i] - 1, w = u * u * (3 - 2 * u);
+		int lo = g[i] <= 1 ? AMB_WALK : AMB_TROT;
+		double want = (1 - w) * 1.1 * (1.1 - 0.3 * lo) + w * 1.1 * (0.8 - 0.3 * lo);
+		assert_int_equal(amb_synth_init_param(s, AMB_P_GAIT, g[i]), 0);
+		assert_float_equal(amb_synth_period_s(s), want, 1e-12);
+		amb_synth_free(s);
+	}
+}
+
 static void test_no_heap_in_steady_state(void **state)
 {
 	long at_start = tu_heap_calls;
@@ -274,6 +458,9 @@ int main(void)
 		cmocka_unit_test(test_transition_on_common_phase),
 		cmocka_unit_test(test_slew),
 		cmocka_unit_test(test_no_jumps),
+		cmocka_unit_test(test_gait_weights),
+		cmocka_unit_test(test_walk_to_run_smooth),
+		cmocka_unit_test(test_random_changes_smooth),
 		cmocka_unit_test(test_no_heap_in_steady_state),
 		cmocka_unit_test(test_long_run_precision),
 		cmocka_unit_test(test_bad_library),

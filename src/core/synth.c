@@ -78,13 +78,19 @@ static double gait_weights(const struct amb_synth *s, int g, double *w)
 	return period;
 }
 
-/* Gait-type weights: walk 0 .. trot 1 .. run 2. */
+/* Gait-type weights: walk 0 .. trot 1 .. run 2, a smoothstep between the two
+ * neighbouring gaits. Exactly 1/0 at the pure gaits, 1/2 halfway, and with a
+ * zero slope at every gait, so a change passing through trot has no step in
+ * joint velocity (the linear weights of the thesis have a corner there). */
 static void gait_mix(double g, double gw[AMB_GAITS])
 {
+	double u;
 	g = g < 0 ? 0 : g > 2 ? 2 : g;
-	gw[AMB_WALK] = g <= 1 ? 1.0 - g : 0.0;
-	gw[AMB_TROT] = g <= 1 ? g : 2.0 - g;
-	gw[AMB_RUN] = g <= 1 ? 0.0 : g - 1.0;
+	u = g <= 1 ? g : g - 1.0;
+	u = u * u * (3.0 - 2.0 * u);
+	gw[AMB_WALK] = g <= 1 ? 1.0 - u : 0.0;
+	gw[AMB_TROT] = g <= 1 ? u : 1.0 - u;
+	gw[AMB_RUN] = g <= 1 ? 0.0 : u;
 }
 
 /* Example weights and the stride frequency at the present parameter values. */
