@@ -382,6 +382,40 @@ static void test_random_changes_smooth(void **state)
 	amb_motion_lib_free(l);
 }
 
+/* A change during a change starts from the present slope: no corner in the
+ * parameter, so none in the joint velocities. */
+static void test_retarget_keeps_slope(void **state)
+{
+	struct amb_synth *s = new_synth();
+	const double h = 1e-4;
+	double a, b, c, before, after;
+	(void)state;
+	assert_int_equal(amb_synth_set(s, AMB_P_TRAIT, 40, 1.0), 0);
+	amb_synth_advance(s, 0.3 - h);
+	a = amb_synth_get(s, AMB_P_TRAIT);
+	amb_synth_advance(s, h);
+	b = amb_synth_get(s, AMB_P_TRAIT);
+	assert_int_equal(amb_synth_set(s, AMB_P_TRAIT, -40, 1.0), 0);
+	amb_synth_advance(s, h);
+	c = amb_synth_get(s, AMB_P_TRAIT);
+	before = (b - a) / h, after = (c - b) / h;
+	/* the smoothstep's slope at 0.3 of the way: 40 * 6 * 0.3 * 0.7 per second */
+	assert_float_equal(before, 40 * 6 * 0.3 * 0.7, 0.05);
+	assert_float_equal(after, before, 0.1);
+	amb_synth_advance(s, 1.0);
+	assert_float_equal(amb_synth_get(s, AMB_P_TRAIT), -40, 0);
+	assert_false(amb_synth_slewing(s));
+	/* an overshoot stays in range: up towards 50, then back */
+	assert_int_equal(amb_synth_set(s, AMB_P_TRAIT, 50, 0.2), 0);
+	amb_synth_advance(s, 0.15);
+	assert_int_equal(amb_synth_set(s, AMB_P_TRAIT, -50, 1.0), 0);
+	for (int i = 0; i < 200; i++) {
+		amb_synth_advance(s, 0.005);
+		assert_true(amb_synth_get(s, AMB_P_TRAIT) <= 50 && amb_synth_get(s, AMB_P_TRAIT) >= -50);
+	}
+	amb_synth_free(s);
+}
+
 /* The gait weights: exactly the pure gaits at 0, 1, 2, a smoothstep between. */
 static void test_gait_weights(void **state)
 {
@@ -459,6 +493,7 @@ int main(void)
 		cmocka_unit_test(test_slew),
 		cmocka_unit_test(test_no_jumps),
 		cmocka_unit_test(test_gait_weights),
+		cmocka_unit_test(test_retarget_keeps_slope),
 		cmocka_unit_test(test_walk_to_run_smooth),
 		cmocka_unit_test(test_random_changes_smooth),
 		cmocka_unit_test(test_no_heap_in_steady_state),

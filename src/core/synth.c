@@ -16,8 +16,11 @@
 #define MAX_EX 64
 #define SLEW_SUBSTEP_S 0.01 /* phase integration step while the period slews */
 
+/* A parameter's slew: a cubic from start, leaving at start_rate (units/s; the
+ * slope of the ramp it replaced, 0 from rest), to target with zero slope. From
+ * rest it is the smoothstep; retargeted midway it keeps the slope continuous. */
 struct ramp {
-	double start, target, dur_s, elapsed_s;
+	double start, start_rate, target, dur_s, elapsed_s;
 	int active;
 };
 
@@ -245,6 +248,20 @@ static int check_value(const struct amb_synth *s, int p, double v)
 	return 0;
 }
 
+/* Where a ramp is at fraction u of its duration, and its slope there (per second). */
+static double ramp_value(const struct ramp *r, double u)
+{
+	return r->start + (r->target - r->start) * u * u * (3.0 - 2.0 * u) +
+	       r->start_rate * r->dur_s * u * (1.0 - u) * (1.0 - u);
+}
+
+static double ramp_rate(const struct ramp *r)
+{
+	double u = r->elapsed_s / r->dur_s;
+	return (r->target - r->start) * 6.0 * u * (1.0 - u) / r->dur_s +
+	       r->start_rate * (1.0 - u) * (1.0 - 3.0 * u);
+}
+
 int amb_synth_set(struct amb_synth *s, int p, double value, double ramp_s)
 {
 	struct ramp *r;
@@ -257,6 +274,7 @@ int amb_synth_set(struct amb_synth *s, int p, double value, double ramp_s)
 	r = &s->ramp[p];
 	if (!r->active)
 		s->n_ramping++;
+	r->start_rate = r->active ? ramp_rate(r) : 0.0;
 	r->active = 1;
 	r->start = s->value[p];
 	r->target = value;
@@ -309,7 +327,8 @@ static void add_phase(struct amb_synth *s, double dphase)
 	}
 }
 
-/* Move every slewing parameter dt_s along its smoothstep ramp. */
+/* Move every slewing parameter dt_s along its ramp. A retargeted ramp may
+ * overshoot a little; it stays within the parameter's range. */
 static void step_ramps(struct amb_synth *s, double dt_s)
 {
 	for (int p = 0; p < s->n_params; p++) {
@@ -324,7 +343,8 @@ static void step_ramps(struct amb_synth *s, double dt_s)
 			r->active = 0;
 			s->n_ramping--;
 		} else {
-			s->value[p] = r->start + (r->target - r->start) * u * u * (3.0 - 2.0 * u);
+			double v = ramp_value(r, u);
+			s->value[p] = v < s->lo[p] ? s->lo[p] : v > s->hi[p] ? s->hi[p] : v;
 		}
 	}
 }
