@@ -208,6 +208,84 @@ static void test_parameter_words(void **state)
 	free(err);
 }
 
+/* A ramp shorter than the synthesizer's minimum is raised to it, and said so. */
+static void test_short_ramp_notice(void **state)
+{
+	char *out = NULL, *err = NULL, *same = NULL;
+	(void)state;
+	assert_int_equal(tu_run(&out, &err, "%s angles --motions %s --to 4 --step 0.05 --change 3:gait=run/0",
+				AMBLER_TEST_BINARY, libdir), 0);
+	assert_string_equal(err, "ambler angles: --change '3:gait=run/0': ramp 0 s is raised to the minimum, 0.1 s\n");
+	assert_int_equal(tu_run(&same, NULL, "%s angles --motions %s --to 4 --step 0.05 --change 3:gait=run/0.1",
+				AMBLER_TEST_BINARY, libdir), 0);
+	assert_string_equal(out, same);
+	free(out), free(err), free(same);
+	assert_int_equal(tu_run(&out, &err, "%s angles --motions %s --to 0 --ramp 0.04 --change 0:gait=1",
+				AMBLER_TEST_BINARY, libdir), 0);
+	assert_string_equal(err, "ambler angles: --ramp: ramp 0.04 s is raised to the minimum, 0.1 s\n");
+	free(out), free(err);
+	/* at the minimum or above: nothing said */
+	assert_int_equal(tu_run(NULL, &err, "%s angles --motions %s --to 0 --ramp 0.1 --change 0:gait=1/0.1",
+				AMBLER_TEST_BINARY, libdir), 0);
+	assert_string_equal(err, "");
+	free(err);
+}
+
+/* stride_m of each leg from analyze's table; returns how many rows were read. */
+static int analyze_strides(const char *out, double stride[4], double duty[4])
+{
+	static const char *const legs[4] = { "\nlf ", "\nlh ", "\nrf ", "\nrh " };
+	int n = 0;
+	for (int leg = 0; leg < 4; leg++) {
+		const char *row = strstr(out, legs[leg]);
+		int contacts;
+		double strike, lift;
+		if (row && sscanf(row + 4, "%lf %lf %lf %d %lf", &duty[leg], &strike, &lift, &contacts, &stride[leg]) == 5)
+			n++;
+	}
+	return n;
+}
+
+/* Inside a ramp, analyze --at gives the instantaneous gait's whole stride. */
+static void test_analyze_inside_a_ramp(void **state)
+{
+	char *out = NULL, *err = NULL, *trot = NULL;
+	double stride[4], duty[4], tstride[4], tduty[4];
+	(void)state;
+	/* walk -> run over the default 0.5 s from 1 s: at 1.25 s the gait is trot exactly */
+	assert_int_equal(tu_run(&out, &err, "%s analyze --change 1:gait=run --at 1.25", AMBLER_TEST_BINARY), 0);
+	assert_non_null(strstr(err, "ambler analyze: note: the gait is changing at 1.25 s; this is the stride of "
+				    "its parameters at that instant (gait 1.00, period 0.704 s), held"));
+	assert_non_null(strstr(out, "gait 1.00, stride period 0.704 s"));
+	assert_int_equal(tu_run(&trot, NULL, "%s analyze --gait trot --at 0.3", AMBLER_TEST_BINARY), 0);
+	assert_int_equal(analyze_strides(out, stride, duty), 4);
+	assert_int_equal(analyze_strides(trot, tstride, tduty), 4);
+	for (int leg = 0; leg < 4; leg++) {
+		assert_float_equal(stride[leg], tstride[leg], 0.01);
+		assert_float_equal(duty[leg], tduty[leg], 0.01);
+	}
+	free(out), free(err), free(trot);
+	/* anywhere in the ramp, and just before it: no leg strides backwards */
+	for (int i = 0; i < 7; i++) {
+		double at = 0.9 + 0.1 * i;
+		assert_int_equal(tu_run(&out, &err, "%s analyze --change 1:gait=run --at %g", AMBLER_TEST_BINARY, at), 0);
+		assert_non_null(strstr(err, "note: "));
+		assert_int_equal(analyze_strides(out, stride, duty), 4);
+		for (int leg = 0; leg < 4; leg++)
+			if (!(stride[leg] > 0))
+				fail_msg("analyze --at %g: leg %d stride %g m", at, leg, stride[leg]);
+		free(out), free(err);
+	}
+	/* a change within the stride is named */
+	assert_int_equal(tu_run(NULL, &err, "%s analyze --change 1:gait=run --at 0.9", AMBLER_TEST_BINARY), 0);
+	assert_non_null(strstr(err, "note: the change at 1 s (gait=run) falls within this stride and is left out"));
+	free(err);
+	/* after the ramp: the run, nothing said */
+	assert_int_equal(tu_run(NULL, &err, "%s analyze --change 1:gait=run --at 1.6", AMBLER_TEST_BINARY), 0);
+	assert_string_equal(err, "");
+	free(err);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -216,6 +294,8 @@ int main(void)
 		cmocka_unit_test(test_same_time_changes_in_order),
 		cmocka_unit_test(test_errors),
 		cmocka_unit_test(test_parameter_words),
+		cmocka_unit_test(test_short_ramp_notice),
+		cmocka_unit_test(test_analyze_inside_a_ramp),
 	};
 	return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -25,7 +25,8 @@ static void help(void)
 	    "lowest point in the stride.\n\n"
 	    "  --shape S          shipped preset or shape file (default horse)\n"
 	    "  --at T             analyse the stride that starts at time T, seconds (default 0;\n"
-	    "                     at most 1e6; use it after --change)\n"
+	    "                     at most 1e6; use it after --change); while a change is under\n"
+	    "                     way, the whole stride of the parameters at T, held\n"
 	    "  --samples N        poses per stride (default 400)\n"
 	    "  --contact-tol M    contact tolerance, metres (default 0.2 %% of the mean leg "
 	    "length)\n"
@@ -64,6 +65,21 @@ static int write_plot(const char *path, const char *title, const double *phase, 
 	svgplot_free(p);
 	free(y);
 	return rc;
+}
+
+/*
+ * A synthesizer held at g's present parameters, at time 0 and phase 0. Inside
+ * a ramp the stride that g itself would play over the next period is a mix of
+ * gaits that does not close on itself (its stride lengths can come out
+ * negative); the held one is the instantaneous gait, whole.
+ */
+static struct amb_synth *held_at(const struct gait_opts *g)
+{
+	struct amb_diag d = {0};
+	struct amb_synth *h = amb_synth_new(g->lib, &d);
+	for (int p = 0; h && p < amb_synth_params(h); p++)
+		amb_synth_init_param(h, p, amb_synth_get(g->synth, p));
+	return h;
 }
 
 int cmd_analyze(int argc, char **argv)
@@ -133,24 +149,36 @@ int cmd_analyze(int argc, char **argv)
 	double period = amb_synth_period_s(g.synth), phase0 = amb_synth_phase(g.synth);
 	double gait = amb_synth_get(g.synth, AMB_P_GAIT);
 	int n = (int)samples;
+	/* a change due before the stride is over */
+	const struct gait_setting *next =
+	    g.next_change < g.n_change && g.change[g.next_change].time_s < at + period ? &g.change[g.next_change]
+										     : NULL;
+	struct amb_synth *held = held_at(&g);
 	double *poses = malloc((size_t)n * AMB_JOINTS * sizeof *poses);
 	double *toe_y = malloc((size_t)n * AMB_LEGS * sizeof *toe_y);
 	double *phase = malloc((size_t)n * sizeof *phase);
-	if (!poses || !toe_y || !phase) {
+	if (!held || !poses || !toe_y || !phase) {
 		cli_error("out of memory");
 		rc = CLI_EXIT_FAIL;
 		goto out;
 	}
+	if (amb_synth_slewing(g.synth))
+		cli_error("note: the gait is changing at %g s; this is the stride of its parameters at that "
+			  "instant (gait %.2f, period %.3f s), held",
+			  at, gait, period);
+	else if (next)
+		cli_error("note: the change at %g s (%s=%s) falls within this stride and is left out: this is "
+			  "the stride of the parameters at %g s, held",
+			  next->time_s, next->name, next->value, at);
+	/* The held copy from the same phase: one whole stride of one gait, the same
+	 * poses as the gait itself when nothing changes. */
+	amb_synth_advance(held, phase0 * period);
 	for (int i = 0; i < n; i++) {
-		if (gaitopts_run_to(&g, at + period * i / n) < 0) {
-			rc = CLI_EXIT_USAGE;
-			goto out;
-		}
-		amb_synth_pose(g.synth, poses + (size_t)i * AMB_JOINTS);
+		if (i)
+			amb_synth_advance(held, period / n);
+		amb_synth_pose(held, poses + (size_t)i * AMB_JOINTS);
 		phase[i] = phase0 + (double)i / n;
 	}
-	if (amb_synth_slewing(g.synth))
-		cli_error("warning: parameters were still changing during the analysed stride");
 	if (amb_kin_analyze(&shape, poses, n, period, tol, &st, toe_y) < 0) {
 		cli_error("the pose is not finite: cannot analyse it");
 		rc = CLI_EXIT_DATA;
@@ -193,6 +221,7 @@ int cmd_analyze(int argc, char **argv)
 		rc = CLI_EXIT_IO;
 	}
 out:
+	amb_synth_free(held);
 	free(poses);
 	free(toe_y);
 	free(phase);

@@ -62,6 +62,17 @@ static int add_init(struct gait_opts *g, const char *name, const char *value)
 	return 1;
 }
 
+/* The synthesizer lengthens a ramp shorter than its minimum; say so rather
+ * than do it silently (a notice: the command goes on). */
+static double raise_ramp(const struct gait_opts *g, const char *what, double ramp_s)
+{
+	if (ramp_s >= AMB_SYNTH_MIN_RAMP_S)
+		return ramp_s;
+	cli_error("%s%s%s: ramp %g s is raised to the minimum, %g s", g->origin, g->origin[0] ? ": " : "", what,
+		  ramp_s, AMB_SYNTH_MIN_RAMP_S);
+	return AMB_SYNTH_MIN_RAMP_S;
+}
+
 /* "T:NAME=VALUE[/RAMP]" */
 static int add_change(struct gait_opts *g, const char *arg)
 {
@@ -98,6 +109,11 @@ static int add_change(struct gait_opts *g, const char *arg)
 	snprintf(s->name, sizeof s->name, "%s", colon + 1);
 	snprintf(s->value, sizeof s->value, "%s", eq + 1);
 	memcpy(s->origin, g->origin, sizeof g->origin);
+	if (slash) {
+		char what[sizeof buf + 16];
+		snprintf(what, sizeof what, "--change '%s'", arg);
+		s->ramp_s = raise_ramp(g, what, s->ramp_s);
+	}
 	s->seq = g->n_change;
 	g->n_change++;
 	return 1;
@@ -148,6 +164,7 @@ int gaitopts_option(struct gait_opts *g, int opt, const char *arg)
 			opt_error(g, "--ramp '%s': expected seconds in 0 .. 1e6", arg);
 			return -1;
 		}
+		g->default_ramp_s = raise_ramp(g, "--ramp", g->default_ramp_s);
 		return 1;
 	default:
 		return 0;
