@@ -137,6 +137,7 @@ int cmd_analyze(int argc, char **argv)
 			sum += amb_kin_leg_length(&shape, leg) / AMB_LEGS;
 		tol = 0.002 * sum;
 	}
+	gaitopts_size(&g, &shape);
 	rc = gaitopts_build(&g);
 	if (rc) {
 		gaitopts_free(&g);

@@ -21,7 +21,7 @@ static void help(void)
 	       "  --step DT         time step, seconds (default 0.01; at most 10^7 rows)\n"
 	       "  --format csv|table\n"
 	       "  --plot FILE.svg   also draw the joint curves as an SVG chart\n"
-	       "  -h, --help\n\n" GAITOPTS_HELP);
+	       "  -h, --help\n\n" GAITOPTS_HELP GAITOPTS_SHAPE_HELP);
 }
 
 int cmd_angles(int argc, char **argv)
@@ -30,7 +30,7 @@ int cmd_angles(int argc, char **argv)
 		{ "from", required_argument, NULL, 'f' }, { "to", required_argument, NULL, 't' },
 		{ "step", required_argument, NULL, 's' }, { "format", required_argument, NULL, 'F' },
 		{ "plot", required_argument, NULL, 'p' }, CLI_OPT_HELP,
-		GAITOPTS_LONG, { NULL, 0, NULL, 0 },
+		GAITOPTS_LONG, GAITOPTS_SHAPE_LONG, { NULL, 0, NULL, 0 },
 	};
 	struct cli_opts cl = { .longopts = longopts, .help = help };
 	struct gait_opts g;

@@ -413,6 +413,7 @@ int cmd_render(int argc, char **argv)
 	rc = shapeopt_load(shape_arg, &r.shape);
 	if (rc)
 		return rc;
+	gaitopts_size(&g, &r.shape);
 	rc = gaitopts_build(&g);
 	if (rc)
 		goto done;

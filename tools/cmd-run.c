@@ -50,7 +50,8 @@ static void help(void)
 	    "  -h, --help\n\n"
 	    "Keys on a terminal: w t r walk, trot, run (with the speed of the\n"
 	    "puppet's preset of that name, if it has one), h l heavier, lighter,\n"
-	    "o y older, younger, + - faster, slower, space or q soft stop.\n\n" GAITOPTS_HELP);
+	    "o y older, younger, + - faster, slower, space or q soft stop.\n\n" GAITOPTS_HELP
+	    GAITOPTS_SHAPE_HELP);
 }
 
 static volatile sig_atomic_t interrupts, terminate;
@@ -393,6 +394,7 @@ int cmd_run(int argc, char **argv)
 	    {"priority", required_argument, NULL, 'p'},
 	    CLI_OPT_HELP,
 	    GAITOPTS_LONG,
+	    GAITOPTS_SHAPE_LONG, /* a puppet file names no shape: --speed-mps needs one */
 	    {NULL, 0, NULL, 0},
 	};
 	struct cli_opts cl = {.longopts = longopts, .help = help, .operands = 1, .operand = "PUPPET"};

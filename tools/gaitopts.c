@@ -2,6 +2,9 @@
 #include "gaitopts.h"
 
 #include "cli.h"
+#include "shapeopt.h"
+
+#include "ambler/speed.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -12,6 +15,12 @@ void gaitopts_init(struct gait_opts *g)
 {
 	memset(g, 0, sizeof *g);
 	g->default_ramp_s = AMB_SYNTH_DEFAULT_RAMP_S;
+	g->speed_gait = -1;
+}
+
+void gaitopts_size(struct gait_opts *g, const struct amb_shape *shape)
+{
+	g->hip_m = amb_hip_height(shape);
 }
 
 /* A bad gait value: from the command line (origin "") a usage error with the
@@ -158,6 +167,15 @@ int gaitopts_option(struct gait_opts *g, int opt, const char *arg)
 		return add_init(g, "speed-multiplier", arg);
 	case GO_CHANGE:
 		return add_change(g, arg);
+	case GO_SPEED_MPS:
+		return add_init(g, "speed-mps", arg);
+	case GO_SHAPE:
+		if (!*arg) {
+			opt_error(g, "--shape: expected a shape preset or file");
+			return -1;
+		}
+		g->shape_arg = arg;
+		return 1;
 	case GO_RAMP:
 		if (amb_parse_double(arg, &g->default_ramp_s) < 0 || g->default_ramp_s < 0 ||
 		    g->default_ramp_s > CLI_MAX_GAIT_TIME_S) {
@@ -254,6 +272,64 @@ static int resolve(struct gait_opts *g, const struct gait_setting *s, int *param
 	return 0;
 }
 
+/* speed-mps is no synthesizer parameter: it sets the gait and the locked periods. */
+static int is_speed_mps(const char *name)
+{
+	return !strcmp(name, "speed-mps") || !strcmp(name, "speed_mps");
+}
+
+/* Gait and stride period for a speed-mps setting, coming from gait from. */
+static int resolve_speed(const struct gait_opts *g, const struct gait_setting *s, int from, int *gait,
+			 double *period_s)
+{
+	double v;
+	if (amb_parse_double(s->value, &v) < 0 || !(v > 0 && v <= AMB_SPEED_MAX_M_S)) {
+		setting_error(s, "speed-mps: '%s': expected a body speed in m/s, above 0 and at most %g", s->value,
+			      AMB_SPEED_MAX_M_S);
+		return -1;
+	}
+	if (!(g->hip_m > 0)) {
+		setting_error(s, "speed-mps: the gait for a speed depends on the creature's size: give --shape "
+				 "NAME|FILE");
+		return -1;
+	}
+	if (amb_speed_gait(v, g->hip_m, from, gait, period_s) < 0) {
+		setting_error(s, "speed-mps: %s m/s needs a stride period of %.3g s for a hip height of %.3f m, "
+				 "outside %g..%g s",
+			      s->value, *period_s, g->hip_m, AMB_PERIOD_MIN_S, AMB_PERIOD_MAX_S);
+		return -1;
+	}
+	return 0;
+}
+
+/* Aim the synthesizer at a speed-mps setting: its gait, the speed locked, every
+ * gait's locked period the one for the speed (so a gait blend keeps it).
+ * ramp_s < 0: at once (before the start). */
+static int apply_speed(struct gait_opts *g, const struct gait_setting *s, double ramp_s)
+{
+	int from = g->speed_gait, gait;
+	double period;
+	if (from < 0)
+		from = (int)lround(amb_synth_target(g->synth, AMB_P_GAIT));
+	if (resolve_speed(g, s, from, &gait, &period) < 0)
+		return -1;
+	g->speed_gait = gait;
+	if (ramp_s < 0) {
+		amb_synth_init_param(g->synth, AMB_P_GAIT, gait);
+		amb_synth_init_param(g->synth, AMB_P_SPEED_LOCK, 1);
+		for (int k = 0; k < AMB_GAITS; k++)
+			amb_synth_init_param(g->synth, AMB_P_PERIOD_WALK + k, period);
+		return 0;
+	}
+	if (amb_synth_target(g->synth, AMB_P_GAIT) != gait)
+		amb_synth_set(g->synth, AMB_P_GAIT, gait, ramp_s);
+	if (amb_synth_target(g->synth, AMB_P_SPEED_LOCK) != 1)
+		amb_synth_set(g->synth, AMB_P_SPEED_LOCK, 1, ramp_s);
+	for (int k = 0; k < AMB_GAITS; k++)
+		amb_synth_set(g->synth, AMB_P_PERIOD_WALK + k, period, ramp_s);
+	return 0;
+}
+
 static int cmp_change(const void *a, const void *b)
 {
 	const struct gait_setting *x = a, *y = b;
@@ -287,18 +363,32 @@ int gaitopts_build(struct gait_opts *g)
 		cli_diag(&d);
 		return CLI_EXIT_DATA;
 	}
+	if (g->shape_arg) {
+		struct amb_shape shape;
+		int rc = shapeopt_load(g->shape_arg, &shape);
+		if (rc)
+			return rc;
+		gaitopts_size(g, &shape);
+	}
 	for (int i = 0; i < g->n_init; i++) {
 		int p;
 		double v;
+		if (is_speed_mps(g->init[i].name))
+			continue;
 		if (resolve(g, &g->init[i], &p, &v) < 0)
 			return setting_exit(&g->init[i]);
 		amb_synth_init_param(g->synth, p, v);
 	}
+	/* after the others: the speed sets the gait and the periods, whatever they said */
+	for (int i = 0; i < g->n_init; i++)
+		if (is_speed_mps(g->init[i].name) && apply_speed(g, &g->init[i], -1) < 0)
+			return setting_exit(&g->init[i]);
 	/* Validate every change now, so a bad one fails before anything moves. */
 	for (int i = 0; i < g->n_change; i++) {
-		int p;
+		int p, gait;
 		double v;
-		if (resolve(g, &g->change[i], &p, &v) < 0)
+		if (is_speed_mps(g->change[i].name) ? resolve_speed(g, &g->change[i], -1, &gait, &v) < 0
+						    : resolve(g, &g->change[i], &p, &v) < 0)
 			return setting_exit(&g->change[i]);
 	}
 	qsort(g->change, (size_t)g->n_change, sizeof g->change[0], cmp_change);
@@ -313,6 +403,11 @@ int gaitopts_run_to(struct gait_opts *g, double t_s)
 		int p;
 		if (c->time_s > now)
 			amb_synth_advance(g->synth, c->time_s - now);
+		if (is_speed_mps(c->name)) {
+			if (apply_speed(g, c, c->ramp_s >= 0 ? c->ramp_s : g->default_ramp_s) < 0)
+				return -1;
+			continue;
+		}
 		if (resolve(g, c, &p, &v) < 0)
 			return -1;
 		amb_synth_set(g->synth, p, v, c->ramp_s >= 0 ? c->ramp_s : g->default_ramp_s);

@@ -17,7 +17,7 @@
 
 enum {
 	GO_MOTIONS = 0x1000, GO_GAIT, GO_WEIGHT, GO_AGE, GO_TRAIT, GO_SPEED, GO_PERIOD_WALK,
-	GO_PERIOD_TROT, GO_PERIOD_RUN, GO_SPEED_MULT, GO_CHANGE, GO_RAMP,
+	GO_PERIOD_TROT, GO_PERIOD_RUN, GO_SPEED_MULT, GO_CHANGE, GO_RAMP, GO_SPEED_MPS, GO_SHAPE,
 };
 
 #define GAITOPTS_LONG                                                                              \
@@ -32,7 +32,15 @@ enum {
 	{ "period-run", required_argument, NULL, GO_PERIOD_RUN },                                  \
 	{ "speed-multiplier", required_argument, NULL, GO_SPEED_MULT },                            \
 	{ "change", required_argument, NULL, GO_CHANGE },                                          \
-	{ "ramp", required_argument, NULL, GO_RAMP }
+	{ "ramp", required_argument, NULL, GO_RAMP },                                              \
+	{ "speed-mps", required_argument, NULL, GO_SPEED_MPS }
+
+/* For a command without a shape of its own (angles, run): --shape gives the
+ * creature's size for --speed-mps. */
+#define GAITOPTS_SHAPE_LONG { "shape", required_argument, NULL, GO_SHAPE }
+#define GAITOPTS_SHAPE_HELP                                                                        \
+	"  --shape S                the creature (shipped preset or shape file) whose size\n"      \
+	"                           sets the gait for --speed-mps\n"
 
 /* Help text for the options above. */
 #define GAITOPTS_HELP                                                                              \
@@ -48,7 +56,10 @@ enum {
 	"  --change T:NAME=VALUE[/RAMP_S]\n"                                                       \
 	"                           at time T, move parameter NAME to VALUE over RAMP_S\n"        \
 	"                           (NAME: gait, weight, age, speed, speed-multiplier, ...)\n"    \
-	"  --ramp S                 default transition time of a change (0.5)\n"
+	"  --ramp S                 default transition time of a change (0.5; at least 0.1)\n"   \
+	"  --speed-mps V            body speed, m/s: the gait and stride period for the\n"       \
+	"                           creature's size (Froude number; needs the shape); also\n"    \
+	"                           --change T:speed-mps=V\n"
 
 struct gait_setting {
 	char name[AMB_NAME_MAX];
@@ -66,6 +77,9 @@ struct gait_opts {
 	double default_ramp_s;
 	int next_change;
 	char origin[320];       /* given to the settings added from now on */
+	const char *shape_arg;  /* --shape of a command without its own (GAITOPTS_SHAPE_LONG) */
+	double hip_m;           /* the creature's hip height for --speed-mps; 0 unknown */
+	int speed_gait;         /* gait the last speed-mps chose (hysteresis), -1 none yet */
 	struct amb_motion_lib *lib;
 	struct amb_synth *synth;
 };
@@ -83,6 +97,10 @@ int gaitopts_getopt(struct gait_opts *g, int argc, char **argv, struct cli_opts 
  * walk"): their errors name it and count as bad input files. NULL: the
  * command line again. */
 void gaitopts_origin(struct gait_opts *g, const char *origin);
+/* The creature whose size --speed-mps uses (a command with its own --shape
+ * calls this before gaitopts_build()). */
+struct amb_shape;
+void gaitopts_size(struct gait_opts *g, const struct amb_shape *shape);
 /* Load the library and make the synthesizer with the starting parameters.
  * Returns a CLI exit code (0 on success; messages printed). */
 int gaitopts_build(struct gait_opts *g);
