@@ -416,7 +416,7 @@ int cmd_run(int argc, char **argv)
 	run_options_init(&ro);
 	gaitopts_init(&r.g);
 	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
-		if (opt >= GO_MOTIONS && opt <= GO_RAMP) {
+		if (opt >= GO_MOTIONS && opt < GO_END) {
 			/* kept until the puppet's preset is in: the command line wins */
 			if (n_gait == 64)
 				return cli_usage_error("too many gait options");

@@ -18,6 +18,7 @@
 enum {
 	GO_MOTIONS = 0x1000, GO_GAIT, GO_WEIGHT, GO_AGE, GO_TRAIT, GO_SPEED, GO_PERIOD_WALK,
 	GO_PERIOD_TROT, GO_PERIOD_RUN, GO_SPEED_MULT, GO_CHANGE, GO_RAMP, GO_SPEED_MPS, GO_SHAPE,
+	GO_END /* one past the last */
 };
 
 #define GAITOPTS_LONG                                                                              \
