@@ -9,8 +9,9 @@
  * similarity hypothesis for the gaits of quadrupedal mammals", J. Zool.
  * Lond. 201:135–152): they change from walk to trot near Fr 0.5 and from
  * trot to gallop near Fr 2.5, and their relative stride length is
- * λ / h ≈ 2.3·Fr^0.3 (Alexander 1984, "The gaits of bipedal and quadrupedal
- * animals", Int. J. Robotics Research 3(2):49–59). The stride period is
+ * λ / h ≈ 2.3·Fr^0.3 (Alexander 1976, Nature 261:129–130; Alexander 1984,
+ * "The gaits of bipedal and quadrupedal animals", Int. J. Robotics Research
+ * 3(2):49–59). Sources and thresholds: docs/motion-data.md. The stride period is
  * then λ / v = 2.3·sqrt(h/g)·Fr^-0.2: at one Froude number it scales with
  * sqrt(h). The gait changes with hysteresis (thresholds below), so a speed
  * near a threshold does not flip the gait back and forth.
