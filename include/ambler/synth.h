@@ -6,12 +6,16 @@
  *
  * Blending (thesis 4.5.2): within each trait axis a weighted interpolation
  * between its two examples, the axes averaged, then the gait-type
- * interpolation (walk 0, trot 1, run 2). All examples are blended at one
+ * interpolation (walk 0, trot 1, run 2), weighted by a smoothstep between
+ * neighbouring gaits: exactly the pure gaits at 0, 1, 2 and halves at 0.5
+ * and 1.5 as in the thesis, but with no corner at trot, so a change through
+ * it keeps the joint velocities continuous. All examples are blended at one
  * common phase with one blended period, so a transition never beats.
  *
  * Unlike the thesis, the phase is integrated over time, and every parameter
  * change slews from the present value to the new one (smoothstep, at least
- * AMB_SYNTH_MIN_RAMP_S long): no change ever makes the pose jump.
+ * AMB_SYNTH_MIN_RAMP_S long; a change during a change leaves from the
+ * present slope): neither the pose nor the joint velocities ever jump.
  *
  * amb_synth_advance() and amb_synth_pose() never allocate and never fail:
  * a control loop may call them every cycle.
