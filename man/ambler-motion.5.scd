@@ -92,11 +92,15 @@ joint lf.shoulder
 
 # BLENDING
 
-Within each gait and trait axis, a weighted interpolation between the
-axis's two examples, u = (v+50)/100; the axes averaged; then the gait-type
-interpolation (0 walk, 1 trot, 2 run). All examples are evaluated at one
-common phase with the blended period, the phase is integrated over time,
-and every parameter change slews, so no change makes the pose jump.
+Within each gait and trait axis, a linear interpolation between the axis's
+two examples, u = (v+50)/100; the axes averaged; then the gait-type
+interpolation (0 walk, 1 trot, 2 run), whose weight between two neighbouring
+gaits is the smoothstep 3x^2 - 2x^3 of the distance x from the lower one, so
+that joint velocities stay continuous through trot. The blended period uses
+the same weights. All examples are evaluated at one common phase with the
+blended period, the phase is integrated over time, and every parameter
+change slews (a change during a change leaves from the present slope), so
+no change makes the pose jump.
 
 # SEE ALSO
 

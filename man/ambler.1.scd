@@ -259,7 +259,8 @@ ground.
 
 *--at* _T_
 	Analyse the stride that starts at time _T_, seconds (default 0; at most
-	1e6; use it after *--change*).
+	1e6; use it after *--change*); while a change is under way, the whole
+	stride of the parameters at _T_, held.
 
 *--samples* _N_
 	Poses per stride (default 400).
@@ -494,7 +495,17 @@ Shared by every command that plays a gait (*run*, *angles*, *render*,
 	2:gait=run/1.5; repeatable.
 
 *--ramp* _S_
-	Default transition time of a change (0.5).
+	Default transition time of a change (0.5; at least 0.1).
+
+*--speed-mps* _V_
+	Body speed, m/s: the gait and stride period for the creature's size
+	(Froude number, with hysteresis between gaits; needs the shape); also
+	*--change* _T_:speed-mps=_V_.
+
+*--shape* _S_
+	The creature (shipped preset or shape file) whose size sets the gait for
+	*--speed-mps* (*run*, *angles*; *render* and *analyze* take their own
+	*--shape*).
 
 Every parameter change slews from the present value, so no change makes the
 pose jump.
