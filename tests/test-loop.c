@@ -537,6 +537,64 @@ static void refuses_to_begin(void **state)
 	rig_down(&r);
 }
 
+/*
+ * Limits that would plan a soft move of years (or of NaN seconds) are
+ * refused when the loop is made, even from a puppet that never passed the
+ * file's checks; and should they change behind the loop's back, every move
+ * it plans still ends within AMB_SOFT_MAX_S, so a stop always comes.
+ */
+static void plans_only_finite_short_moves(void **state)
+{
+	static const struct {
+		double vmax, amax;
+	} bad[] = {{3700, 1e-29}, {1e-9, 5e4}, {NAN, 5e4}, {3700, INFINITY}, {0, 5e4}};
+	struct amb_loop_config c = {0};
+	struct amb_servo_io io = fake_io_ops;
+	struct amb_diag d = {0};
+	struct amb_event ev;
+	struct rig r;
+	int cycles = 0, saw_stop = 0;
+	(void)state;
+	for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+		static struct amb_puppet p;
+		p = puppet;
+		p.servo[5].vmax_ticks = bad[k].vmax;
+		p.servo[5].amax_ticks = bad[k].amax;
+		c.puppet = &p;
+		c.synth = amb_synth_new(lib, &d);
+		c.io = &io;
+		assert_null(amb_loop_new(&c, &d));
+		assert_int_equal(errno, EINVAL);
+		if (!strstr(d.msg, "soft move") || !strstr(d.msg, puppet.servo[5].label))
+			fail_msg("case %zu: %s", k, d.msg);
+		amb_synth_free(c.synth);
+	}
+	c.puppet = &puppet;
+	c.synth = amb_synth_new(lib, &d);
+	c.start_in_s = NAN;
+	assert_null(amb_loop_new(&c, &d));
+	c.start_in_s = 0;
+	c.duration_s = INFINITY;
+	assert_null(amb_loop_new(&c, &d));
+	amb_synth_free(c.synth);
+
+	/* the limits go bad after the checks: the moves are cut to the longest allowed */
+	rig_up(&r, AMB_FAULT_HOLD, 0);
+	for (int i = 0; i < r.p.n_servos; i++)
+		r.p.servo[i].amax_ticks = 1e-29;
+	assert_int_equal(amb_loop_begin(r.loop, &d), 0);
+	amb_loop_stop(r.loop);
+	while (amb_loop_cycle(r.loop, cycles * amb_loop_period(r.loop)) != AMB_LOOP_DONE)
+		assert_true(++cycles <= (int)(AMB_SOFT_MAX_S / amb_loop_period(r.loop)) + 2);
+	while (amb_event_pop(amb_loop_events(r.loop), &ev) > 0)
+		if (ev.kind == AMB_EV_SOFT_START || ev.kind == AMB_EV_SOFT_STOP) {
+			assert_true(ev.value >= AMB_SOFT_MIN_S && ev.value <= AMB_SOFT_MAX_S);
+			saw_stop += ev.kind == AMB_EV_SOFT_STOP;
+		}
+	assert_int_equal(saw_stop, 1);
+	rig_down(&r);
+}
+
 static int count_hook(void *ctx, struct amb_loop *l, double t_s)
 {
 	double *last = ctx;
@@ -577,6 +635,7 @@ int main(void)
 	    cmocka_unit_test(fault_torque_off_policy_and_bus_failure),
 	    cmocka_unit_test(abort_turns_torque_off_at_once),
 	    cmocka_unit_test(refuses_to_begin),
+	    cmocka_unit_test(plans_only_finite_short_moves),
 	    cmocka_unit_test(fixed_rate_run),
 	};
 #if !AMBLER_HAVE_YAML

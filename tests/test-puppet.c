@@ -31,10 +31,19 @@ static const char small[] =
     "    calibration: [[-45, 2600], [0, 2048], [45, 1496]]\n"
     "  - id: 4\n"
     "    joint: lf.elbow\n"
-    "    model: ax12\n"
+    "    model: xm430\n"
     "    max_velocity_dps: 100\n"
     "    limits_deg: [-20, 20]\n"
-    "    calibration: [[-30, 410], [0, 512], [30, 614]]\n";
+    "    calibration: [[-30, 1707], [0, 2048], [30, 2389]]\n";
+
+/* Loading a puppet file needs libyaml: without it those tests are skipped, not passed. */
+static void need_yaml(void)
+{
+	if (!AMBLER_HAVE_YAML) {
+		print_message("built without libyaml\n");
+		skip();
+	}
+}
 
 static struct amb_puppet *parse(const char *text, struct amb_diag *d)
 {
@@ -50,10 +59,12 @@ static struct amb_puppet *parse(const char *text, struct amb_diag *d)
 static void loads_a_small_puppet(void **state)
 {
 	struct amb_diag d = {0};
-	struct amb_puppet *p = parse(small, &d);
+	struct amb_puppet *p;
 	int unmapped[AMB_JOINTS], n;
 	double pose[AMB_JOINTS] = {0};
 	(void)state;
+	need_yaml();
+	p = parse(small, &d);
 	if (!p)
 		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
 	assert_string_equal(p->name, "pony");
@@ -81,7 +92,7 @@ static void loads_a_small_puppet(void **state)
 	assert_true(fabs(amb_puppet_servo_angle(s, pose) - 14) < 1e-12);
 	s = &p->servo[1];
 	assert_string_equal(s->label, "lf.elbow");
-	assert_string_equal(s->model, "ax12");
+	assert_string_equal(s->model, "xm430");
 	assert_true(s->max_velocity_dps == 100 && s->max_accel_dps2 == 2000);
 	n = amb_puppet_unmapped(p, unmapped);
 	assert_int_equal(n, 13);
@@ -100,9 +111,11 @@ static void loads_the_shipped_horse(void **state)
 {
 	char path[512];
 	struct amb_diag d = {0};
-	struct amb_puppet *p = calloc(1, sizeof *p);
+	struct amb_puppet *p;
 	int unmapped[AMB_JOINTS];
 	(void)state;
+	need_yaml();
+	p = calloc(1, sizeof *p);
 	snprintf(path, sizeof path, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
 	if (amb_puppet_load(path, p, &d) < 0)
 		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
@@ -132,9 +145,10 @@ static void shipped_limits_hold_the_motion_library(void **state)
 	struct amb_diag d = {0};
 	struct stat st;
 	(void)state;
+	need_yaml();
 	if (stat(tu_data("motions"), &st) != 0) {
-		print_message("the shipped motion library is not there: skipped\n");
-		return;
+		print_message("the shipped motion library is not there\n");
+		skip();
 	}
 	lib = amb_motion_lib_new();
 	assert_int_equal(amb_motion_lib_load_dir(lib, tu_data("motions"), &d), 0);
@@ -212,17 +226,20 @@ static void rejects_with_file_line_and_key(void **state)
 	     "not strictly monotonic"},
 	    {"[[-45, 2600], [0, 2048], [45, 1496]]", "[[-45, 2600], [-45, 2048], [45, 1496]]", 16,
 	     "angles are not strictly monotonic"},
-	    {"[[-30, 410], [0, 512], [30, 614]]", "[[-30, 410], [0, 512], [30, 1614]]", 22,
-	     "outside the model's position range"},
-	    {"[[-30, 410], [0, 512], [30, 614]]", "[[-30, 410]]", 22, "2 to 32 points"},
-	    {"[[-30, 410], [0, 512], [30, 614]]", "[[-30, 410], [0], [30, 614]]", 22, "pair"},
+	    {"[[-30, 1707], [0, 2048], [30, 2389]]", "[[-30, 1707], [0, 2048], [30, 4614]]", 22,
+	     "outside the model's position range (xm430: 0..4095)"},
+	    {"[[-30, 1707], [0, 2048], [30, 2389]]", "[[-30, 1707]]", 22, "2 to 32 points"},
+	    {"[[-30, 1707], [0, 2048], [30, 2389]]", "[[-30, 1707], [0], [30, 2389]]", 22, "pair"},
 	    {"limits_deg: [-20, 20]", "limits_deg: [-20, 40]", 21, "beyond the calibrated"},
 	    {"limits_deg: [-20, 20]", "limits_deg: [20, -20]", 21, "below"},
 	    {"limits_deg: [-30, 40]", "limits_deg: [5, 40]", 15, "rest pose"},
 	    {"id: 4", "id: 3", 17, "used twice"},
 	    {"id: 4", "id: 300", 17, "id"},
-	    {"model: ax12", "model: mx64", 17, "unknown model 'mx64'"},
-	    {"max_velocity_dps: 100", "max_velocity_dps: -1", 17, "positive"},
+	    {"model: xm430", "model: mx64", 19,
+	     "model: 'mx64' is not one of xl430, xm430, ax12, sts3215, scs0009"},
+	    {"model: xm430", "model: ax12", 19,
+	     "servo 4: model: a AX-12A speaks dxl1, but bus.protocol is dxl2"},
+	    {"max_velocity_dps: 100", "max_velocity_dps: -1", 20, "positive"},
 	    {"max_velocity_dps: 100", "max_velocity_dps: .nan", 20, "finite"},
 	    {"    joint: lf.elbow\n", "", 17, "missing key 'joint'"},
 	    {"name: lf.knee", "name: lf knee", 12, "spaces"},
@@ -233,6 +250,7 @@ static void rejects_with_file_line_and_key(void **state)
 	    {"rate_hz: 50\n", "rate_hz: 50\ndefault_preset: fast\n", 5, "no preset 'fast'"},
 	};
 	(void)state;
+	need_yaml();
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
 		struct amb_diag d = {0};
 		struct amb_puppet *p = parse(variant(cases[i].what, cases[i].with), &d);
@@ -245,12 +263,91 @@ static void rejects_with_file_line_and_key(void **state)
 	}
 }
 
+/*
+ * Every numeric key against its bounds: the value at the bound loads, the
+ * value just beyond it is refused at its line with the bound named.
+ */
+struct bound_case {
+	const char *what, *good, *bad;
+	int line;
+	const char *msg;
+};
+
+static void refuses_values_beyond_their_bounds(void **state)
+{
+	static const struct bound_case cases[] = {
+	    {"version: 1", "version: 1", "version: 2", 1, "version: 2 is not supported"},
+	    {"baud: 57600", "baud: 4000000", "baud: 57601", 3,
+	     "bus.baud: 57601 is not a baud rate of dxl2 servos (9600, 57600, 115200, 1000000, "
+	     "2000000, 3000000, 4000000, 4500000)"},
+	    {"protocol: dxl2", "protocol: dxl2", "protocol: can", 3,
+	     "bus.protocol: 'can' is not one of dxl2, dxl1, scs, sts"},
+	    {"rate_hz: 50", "rate_hz: 1", "rate_hz: 0.5", 4, "rate_hz: 0.5 is not in 1..2000"},
+	    {"rate_hz: 50", "rate_hz: 2000", "rate_hz: 2000.5", 4, "rate_hz: 2000.5 is not in 1..2000"},
+	    {"rate_hz: 50\n", "rate_hz: 50\nread_every: 50\n", "rate_hz: 50\nread_every: 51\n", 5,
+	     "read_every: 51 at rate_hz 50 reads every 1.02 s; a silent servo must be noticed "
+	     "within 1 s, so at most 50"},
+	    {"rate_hz: 50\n", "rate_hz: 50\nread_every: 1\n", "rate_hz: 50\nread_every: 0\n", 5,
+	     "read_every: expected a whole number in 1..1000"},
+	    {"lf.fetlock: -10}", "lf.fetlock: -10, lh.hip: -360}", "lf.fetlock: -10, lh.hip: -360.5}", 7,
+	     "rest_pose: lh.hip: -360.5 is not an angle within one turn either way (+-360 deg)"},
+	    {"id: 4", "id: 252", "id: 253", 17, "id: expected a whole number in 0..252"},
+	    {"0.6*lf.carpus + 0.4*lf.fetlock", "0.6*lf.carpus + 0.01*lf.fetlock",
+	     "0.6*lf.carpus + 0.001*lf.fetlock", 13, "a weight must be 0.01 to 100 in size"},
+	    {"joint: lf.elbow", "joint: 100*lf.elbow", "joint: 100.5*lf.elbow", 18,
+	     "a weight must be 0.01 to 100 in size"},
+	    {"[[-45, 2600], [0, 2048], [45, 1496]]", "[[-45, 2600], [0, 2048], [360, 1496]]",
+	     "[[-45, 2600], [0, 2048], [360.5, 1496]]", 16,
+	     "servo 3: calibration point 3 (360.5 deg, 1496 ticks): angle beyond one turn either "
+	     "way (+-360 deg)"},
+	    {"[[-45, 2600], [0, 2048], [45, 1496]]", "[[-45, 2600], [0, 2048], [45, 1496]]",
+	     "[[-1e308, 4095], [1e308, 0]]", 16, "(-1e+308 deg, 4095 ticks): angle beyond one turn"},
+	    {"[[-30, 1707], [0, 2048], [30, 2389]]", "[[-30, 1707], [0, 2048], [30, 4095]]",
+	     "[[-30, 1707], [0, 2048], [30, 4095.5]]", 22,
+	     "servo 4: calibration point 3 (30 deg, 4095.5 ticks): ticks outside the model's "
+	     "position range (xm430: 0..4095)"},
+	    {"limits_deg: [-20, 20]", "limits_deg: [-30, 30]", "limits_deg: [-30.5, 30]", 21,
+	     "servo 4: limits_deg [-30.5, 30] reach beyond the calibrated angles [-30, 30]"},
+	    {"max_velocity_dps: 100", "max_velocity_dps: 276", "max_velocity_dps: 277", 20,
+	     "servo 4: max_velocity_dps: 277 is faster than a xm430 turns: at most 276.3 deg/s "
+	     "through its calibration table"},
+	    {"max_velocity_dps: 100", "max_velocity_dps: 5.1", "max_velocity_dps: 4.9", 20,
+	     "servo 4: max_velocity_dps: 4.9 is too slow: a soft move across limits_deg [-20, 20] "
+	     "would take 30.6 s, more than 30 s; at least 5 deg/s"},
+	    {"max_accel_dps2: 2000", "max_accel_dps2: 2", "max_accel_dps2: 1e-30", 10,
+	     "servo 3: max_accel_dps2: 1e-30 is too small: a soft move across limits_deg [-30, "
+	     "40] would take"},
+	    {"max_accel_dps2: 2000", "max_accel_dps2: 250000", "max_accel_dps2: 1e6", 10,
+	     "servo 3: max_accel_dps2: 1e+06 is beyond a xl430: it would reach its no-load speed "
+	     "in under 1 ms; at most 3.172e+05 deg/s^2"},
+	};
+	(void)state;
+	need_yaml();
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		struct amb_diag d = {0};
+		struct amb_puppet *p = parse(variant(cases[i].what, cases[i].good), &d);
+		if (!p)
+			fail_msg("case %zu (%s) refused: %d: %s", i, cases[i].good, d.line, d.msg);
+		free(p);
+		p = parse(variant(cases[i].what, cases[i].bad), &d);
+		if (p)
+			fail_msg("case %zu (%s) loaded", i, cases[i].bad);
+		if (!strstr(d.msg, cases[i].msg) || d.line != cases[i].line ||
+		    strcmp(d.file, "test.yaml"))
+			fail_msg("case %zu: got %s:%d: %s; want line %d '%s'", i, d.file, d.line,
+				 d.msg, cases[i].line, cases[i].msg);
+	}
+}
+
 static void failure_loads_nothing(void **state)
 {
 	struct amb_diag d = {0};
-	struct amb_puppet *p = calloc(1, sizeof *p), *copy = calloc(1, sizeof *p);
+	struct amb_puppet *p, *copy;
 	const char *bad = variant("id: 4", "id: 3");
 	(void)state;
+	need_yaml();
+	p = calloc(1, sizeof *p);
+	copy = calloc(1, sizeof *p);
 	memset(p, 0x5a, sizeof *p);
 	memcpy(copy, p, sizeof *p);
 	assert_int_equal(amb_puppet_parse(bad, strlen(bad), "x", p, &d), -1);
@@ -298,13 +395,9 @@ int main(void)
 	    cmocka_unit_test(loads_the_shipped_horse),
 	    cmocka_unit_test(shipped_limits_hold_the_motion_library),
 	    cmocka_unit_test(rejects_with_file_line_and_key),
+	    cmocka_unit_test(refuses_values_beyond_their_bounds),
 	    cmocka_unit_test(failure_loads_nothing),
 	    cmocka_unit_test(mix_parser),
 	};
-#if !AMBLER_HAVE_YAML
-	(void)tests;
-	puts("built without libyaml: nothing to test");
-	return 0;
-#endif
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

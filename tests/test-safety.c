@@ -164,6 +164,14 @@ static void move_profile_and_duration(void **state)
 	assert_true(peak_v > 0.49 * vmax || peak_a > 0.49 * amax);
 	assert_true(amb_move_duration(0, vmax, amax, 0.5, 0.25) == 0.25);
 	assert_true(amb_move_duration(NAN, vmax, amax, 0.5, 0.25) == 0.25);
+	/* limits that allow no finite move plan none, never the shortest one */
+	assert_true(isinf(amb_move_duration(d, 0, amax, 0.5, 0.25)));
+	assert_true(isinf(amb_move_duration(d, vmax, -1, 0.5, 0.25)));
+	assert_true(isinf(amb_move_duration(d, vmax, NAN, 0.5, 0.25)));
+	assert_true(isinf(amb_move_duration(d, 1e-320, amax, 0.5, 0.25)));
+	/* a soft move is the same at half the limits */
+	assert_true(amb_soft_move_s(d, vmax, amax) == amb_move_duration(d, vmax, amax, 0.5, AMB_SOFT_MIN_S));
+	assert_true(amb_soft_move_s(d, vmax, 1e-29) > AMB_SOFT_MAX_S);
 }
 
 static void event_ring_keeps_order_and_counts_drops(void **state)

@@ -273,6 +273,18 @@ AMB_API const char *amb_bus_fault_name(enum amb_bus_fault_kind kind);
 /** @return the transport clock, microseconds. */
 AMB_API uint64_t amb_bus_now_us(const struct amb_bus *b);
 
+/**
+ * The baud rule of a bus, the same for a puppet file's bus.baud and the
+ * --baud of the commands: baud must be a rate that a servo model of the
+ * protocol can be set to (its Baud Rate register in the model tables).
+ * @param why  when not NULL, filled on failure with a sentence that lists
+ *             the protocol's rates ("57601 is not a baud rate of dxl2
+ *             servos (9600, 57600, ...)"), cut to cap bytes.
+ * @return 0, or -1 with errno EINVAL (not such a rate) or ENOENT (unknown
+ *         protocol).
+ */
+AMB_API int amb_bus_baud_check(const char *protocol, long baud, char *why, size_t cap);
+
 #ifdef __cplusplus
 }
 #endif

@@ -19,6 +19,9 @@
 extern "C" {
 #endif
 
+/** Joint and servo angles lie within one turn either way, degrees. */
+#define AMB_ANGLE_MAX_DEG 360.0
+
 /** Most points one calibration table may hold. */
 #define AMB_CALIB_MAX_POINTS 32
 
@@ -35,13 +38,14 @@ struct amb_calib {
 };
 
 /**
- * Check a table: 2..AMB_CALIB_MAX_POINTS finite points, angles strictly
- * monotonic, ticks strictly monotonic (either direction), every tick value
- * inside [lo_ticks, hi_ticks] (the servo model's position range).
+ * Check a table: 2..AMB_CALIB_MAX_POINTS finite points, angles within
+ * +-AMB_ANGLE_MAX_DEG and strictly monotonic, ticks strictly monotonic
+ * (either direction), every tick value inside [lo_ticks, hi_ticks] (the
+ * servo model's position range).
  * @param bad set to the index of the first offending point (or -1 for the
  *            table as a whole) when the check fails; may be NULL.
  * @param why set to a static reason when the check fails; may be NULL.
- * @return 0, or -1 with errno AMB_EINCONSISTENT (shape) or AMB_ERANGE (ticks).
+ * @return 0, or -1 with errno AMB_EINCONSISTENT (shape) or AMB_ERANGE (ticks, angles).
  */
 AMB_API int amb_calib_check(const struct amb_calib *c, double lo_ticks, double hi_ticks, int *bad,
 			    const char **why);

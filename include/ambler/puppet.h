@@ -64,6 +64,8 @@ struct amb_puppet_servo {
 	double amax_ticks;	   /**< ticks/s^2 */
 	double rest_deg;	   /**< servo angle of the rest pose */
 	double rest_ticks;
+	/* lines of the model, max_velocity_dps and max_accel_dps2 keys (maybe in servo_defaults) */
+	int model_line, velocity_line, accel_line;
 };
 
 /** A named set of gait parameters, as "name=value" strings for the CLI's parser. */
@@ -93,13 +95,39 @@ struct amb_puppet {
 	char default_preset[AMB_NAME_MAX]; /**< preset to start from, "" for none */
 	int default_preset_line;
 	int rate_line, read_every_line; /**< lines of rate_hz and read_every, 0 when not given */
+	int protocol_line, baud_line;	/**< lines of bus.protocol and bus.baud, 0 when not given */
+	int rest_line[AMB_JOINTS];	/**< line of each joint's rest_pose entry, 0 when not given */
 };
+
+/*
+ * Bounds of a puppet's numbers, from physics and the servo model tables
+ * (docs/puppet-format.md gives the reason for each).
+ */
+/** A mix weight's size: no linkage gears a joint more than 100:1 either way. */
+#define AMB_MIX_WEIGHT_MIN 0.01
+#define AMB_MIX_WEIGHT_MAX 100.0
+/** The fastest a servo's motor reaches its no-load speed from rest, s. */
+#define AMB_SERVO_SPINUP_MIN_S 0.001
+/** The longest time between two reads of the present positions, s. */
+#define AMB_READ_PERIOD_MAX_S 1.0
+/** Control rate bounds, Hz. */
+#define AMB_RATE_MIN_HZ 1.0
+#define AMB_RATE_MAX_HZ 2000.0
 
 /**
  * Position range of a servo model, in ticks. Returns 0, or -1 when the model
  * is unknown. ctx is passed through.
  */
 typedef int (*amb_model_range_fn)(const char *model, double *lo_ticks, double *hi_ticks, void *ctx);
+
+/** What the puppet checks need of a servo model. */
+struct amb_model_limits {
+	double lo_ticks, hi_ticks; /**< position range */
+	double max_ticks_s;	   /**< no-load speed, ticks/s; 0 when unknown (not checked) */
+};
+
+/** Limits of a model by name. Returns 0, or -1 when the model is unknown. */
+typedef int (*amb_model_limits_fn)(const char *model, struct amb_model_limits *out, void *ctx);
 
 /**
  * Parse a YAML puppet description (needs libyaml; without it fails with
@@ -114,13 +142,26 @@ AMB_API int amb_puppet_load(const char *path, struct amb_puppet *p, struct amb_d
 
 /**
  * Check a filled puppet and compute the derived fields: ids unique and in
- * 0..252, every table checked against its model's position range (range()),
- * limits inside the table, positive velocity and acceleration limits, rest
- * pose inside each servo's limits, rate and policies valid.
+ * 0..252, every table checked against its model's position range (range())
+ * (angles within +-AMB_ANGLE_MAX_DEG), limits inside the table,
+ * rest pose within +-AMB_ANGLE_MAX_DEG and inside each servo's
+ * limits, rate in AMB_RATE_MIN_HZ..AMB_RATE_MAX_HZ, a read at least every
+ * AMB_READ_PERIOD_MAX_S, policies valid, and velocity and acceleration
+ * limits that let a soft move cross the servo's whole range within
+ * AMB_SOFT_MAX_S (safety.h). Same as amb_puppet_finish_models() with the
+ * model's speed unknown.
  * @return 0, or -1 with errno (AMB_EINCONSISTENT, AMB_ERANGE) and d filled.
  */
 AMB_API int amb_puppet_finish(struct amb_puppet *p, amb_model_range_fn range, void *ctx,
 			      struct amb_diag *d);
+
+/**
+ * amb_puppet_finish() with each model's limits: besides, no velocity limit
+ * above the model's no-load speed and no acceleration limit that reaches it
+ * in less than AMB_SERVO_SPINUP_MIN_S (both through the servo's table).
+ */
+AMB_API int amb_puppet_finish_models(struct amb_puppet *p, amb_model_limits_fn limits, void *ctx,
+				     struct amb_diag *d);
 
 /**
  * Parse a mix such as "0.6*lf.carpus + 0.4*lf.fetlock", "lf.elbow" or

@@ -74,10 +74,29 @@ AMB_API double amb_move_profile(double u);
 /**
  * Duration of a minimum-jerk move over dist ticks whose peak velocity and
  * acceleration stay within fraction (0..1] of vmax and amax. Returns at least
- * min_s.
+ * min_s (also for a dist that is not a number), and INFINITY when vmax or
+ * amax is not a finite positive number or the move would take forever.
  */
 AMB_API double amb_move_duration(double dist, double vmax, double amax, double fraction,
 				 double min_s);
+
+/** Soft moves (start, stop) plan with this fraction of each servo's limits: a margin for its lag. */
+#define AMB_SOFT_FRACTION 0.5
+/** Shortest soft move, seconds. */
+#define AMB_SOFT_MIN_S 0.3
+/**
+ * Longest soft move, seconds. A stop that was asked for (Ctrl-C, SIGTERM)
+ * is over within this time, well inside the 90 s a service manager waits
+ * before it kills; puppet files whose limits would need longer are refused.
+ */
+#define AMB_SOFT_MAX_S 30.0
+
+/**
+ * Duration of a soft move over dist ticks: amb_move_duration() at
+ * AMB_SOFT_FRACTION of the limits, at least AMB_SOFT_MIN_S. It is not
+ * capped: compare it with AMB_SOFT_MAX_S.
+ */
+AMB_API double amb_soft_move_s(double dist, double vmax, double amax);
 
 #ifdef __cplusplus
 }

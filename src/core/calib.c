@@ -29,6 +29,9 @@ int amb_calib_check(const struct amb_calib *c, double lo_ticks, double hi_ticks,
 		const struct amb_calib_point *p = &c->pt[i];
 		if (!isfinite(p->angle_deg) || !isfinite(p->ticks))
 			return fail(AMB_EINCONSISTENT, bad, i, why, "point is not a finite number");
+		if (fabs(p->angle_deg) > AMB_ANGLE_MAX_DEG)
+			return fail(AMB_ERANGE, bad, i, why,
+				    "angle beyond one turn either way (+-360 deg)");
 		if (p->ticks < lo_ticks || p->ticks > hi_ticks)
 			return fail(AMB_ERANGE, bad, i, why,
 				    "ticks outside the model's position range");

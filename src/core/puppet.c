@@ -2,8 +2,11 @@
 /* Puppet checks and helpers that need no file format (the YAML reader is src/hw/yaml.c). */
 #include "ambler/puppet.h"
 
+#include "ambler/safety.h"
+
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -74,8 +77,9 @@ int amb_mix_parse(const char *text, struct amb_mix_term *terms, int max, const c
 				 : "expected a joint name";
 			goto bad;
 		}
-		if (!isfinite(w) || w == 0) {
-			*why = "a weight must be a finite, non-zero number";
+		if (!(fabs(w) >= AMB_MIX_WEIGHT_MIN && fabs(w) <= AMB_MIX_WEIGHT_MAX)) {
+			/* no linkage gears a joint more than 100:1 either way */
+			*why = "a weight must be 0.01 to 100 in size";
 			goto bad;
 		}
 		for (int i = 0; i < n; i++)
@@ -125,20 +129,83 @@ const struct amb_preset *amb_puppet_preset(const struct amb_puppet *p, const cha
 	return NULL;
 }
 
-static int finish_servo(struct amb_puppet *p, struct amb_puppet_servo *s, amb_model_range_fn range,
-			void *ctx, struct amb_diag *d)
+/* The line of a key, or of the servo when the key has none of its own. */
+static int at(int key_line, const struct amb_puppet_servo *s)
 {
+	return key_line ? key_line : s->line;
+}
+
+/*
+ * Velocity and acceleration limits, in the servo angle's degrees and turned
+ * into ticks through the table's flattest segment. Bounded above by what
+ * the model can do (its no-load speed, reached no faster than in
+ * AMB_SERVO_SPINUP_MIN_S) and below by the soft moves: one across the whole
+ * range must end within AMB_SOFT_MAX_S, so a stop always comes to an end.
+ */
+static int check_speed(const struct amb_puppet *p, const struct amb_puppet_servo *s,
+		       const struct amb_model_limits *m, double slope, struct amb_diag *d)
+{
+	double range = s->hi_ticks - s->lo_ticks;
+	double t_vel = amb_soft_move_s(range, s->vmax_ticks, DBL_MAX);
+	double t_acc = amb_soft_move_s(range, DBL_MAX, s->amax_ticks);
+	if (m->max_ticks_s > 0 && s->vmax_ticks > m->max_ticks_s * (1 + 1e-12))
+		return amb_diag_set(d, p->file, at(s->velocity_line, s), AMB_ERANGE,
+				    "servo %d: max_velocity_dps: %g is faster than a %s turns: at "
+				    "most %.4g deg/s through its calibration table (no-load speed "
+				    "%.0f ticks/s)",
+				    s->id, s->max_velocity_dps, s->model, m->max_ticks_s / slope,
+				    m->max_ticks_s);
+	if (m->max_ticks_s > 0 && s->amax_ticks > m->max_ticks_s / AMB_SERVO_SPINUP_MIN_S)
+		return amb_diag_set(d, p->file, at(s->accel_line, s), AMB_ERANGE,
+				    "servo %d: max_accel_dps2: %g is beyond a %s: it would reach its "
+				    "no-load speed in under %g ms; at most %.4g deg/s^2",
+				    s->id, s->max_accel_dps2, s->model, AMB_SERVO_SPINUP_MIN_S * 1e3,
+				    m->max_ticks_s / AMB_SERVO_SPINUP_MIN_S / slope);
+	/* the move's time goes as 1/v and 1/sqrt(a): the least limits that fit */
+	if (!(t_vel <= AMB_SOFT_MAX_S))
+		return amb_diag_set(d, p->file, at(s->velocity_line, s), AMB_ERANGE,
+				    "servo %d: max_velocity_dps: %g is too slow: a soft move across "
+				    "limits_deg [%g, %g] would take %.3g s, more than %g s; at least "
+				    "%.4g deg/s",
+				    s->id, s->max_velocity_dps, s->min_deg, s->max_deg, t_vel,
+				    AMB_SOFT_MAX_S, s->max_velocity_dps * t_vel / AMB_SOFT_MAX_S);
+	if (!(t_acc <= AMB_SOFT_MAX_S))
+		return amb_diag_set(d, p->file, at(s->accel_line, s), AMB_ERANGE,
+				    "servo %d: max_accel_dps2: %g is too small: a soft move across "
+				    "limits_deg [%g, %g] would take %.3g s, more than %g s; at least "
+				    "%.4g deg/s^2",
+				    s->id, s->max_accel_dps2, s->min_deg, s->max_deg, t_acc,
+				    AMB_SOFT_MAX_S,
+				    s->max_accel_dps2 * (t_acc / AMB_SOFT_MAX_S) * (t_acc / AMB_SOFT_MAX_S));
+	return 0;
+}
+
+static int finish_servo(struct amb_puppet *p, struct amb_puppet_servo *s,
+			amb_model_limits_fn limits, void *ctx, struct amb_diag *d)
+{
+	struct amb_model_limits m = {0};
 	double lo, hi, alo, ahi, t0, t1, slope;
 	int bad;
 	const char *why;
 	if (s->id < 0 || s->id > 252)
 		return amb_diag_set(d, p->file, s->line, AMB_ERANGE, "servo id %d: ids are 0..252",
 				    s->id);
-	if (range(s->model, &lo, &hi, ctx) < 0)
-		return amb_diag_set(d, p->file, s->line, AMB_EINCONSISTENT,
+	if (limits(s->model, &m, ctx) < 0)
+		return amb_diag_set(d, p->file, at(s->model_line, s), AMB_EINCONSISTENT,
 				    "servo %d: unknown model '%s'", s->id, s->model);
+	lo = m.lo_ticks;
+	hi = m.hi_ticks;
+	if (!(isfinite(lo) && isfinite(hi) && lo < hi) || !(m.max_ticks_s >= 0))
+		return amb_diag_set(d, p->file, at(s->model_line, s), AMB_EINCONSISTENT,
+				    "servo %d: model '%s' has no valid position range", s->id,
+				    s->model);
 	if (amb_calib_check(&s->calib, lo, hi, &bad, &why) < 0) {
 		int err = errno;
+		if (bad >= 0 && s->calib.pt[bad].ticks >= lo && s->calib.pt[bad].ticks <= hi)
+			return amb_diag_set(d, p->file, s->calib_line, err,
+					    "servo %d: calibration point %d (%g deg, %g ticks): %s",
+					    s->id, bad + 1, s->calib.pt[bad].angle_deg,
+					    s->calib.pt[bad].ticks, why);
 		if (bad >= 0)
 			return amb_diag_set(d, p->file, s->calib_line, err,
 					    "servo %d: calibration point %d (%g deg, %g ticks): %s "
@@ -158,11 +225,12 @@ static int finish_servo(struct amb_puppet *p, struct amb_puppet_servo *s, amb_mo
 				    "servo %d: limits_deg [%g, %g] reach beyond the calibrated "
 				    "angles [%g, %g]",
 				    s->id, s->min_deg, s->max_deg, alo, ahi);
-	if (!(isfinite(s->max_velocity_dps) && s->max_velocity_dps > 0) ||
-	    !(isfinite(s->max_accel_dps2) && s->max_accel_dps2 > 0))
-		return amb_diag_set(
-		    d, p->file, s->line, AMB_EINCONSISTENT,
-		    "servo %d: max_velocity_dps and max_accel_dps2 must be positive", s->id);
+	if (!(isfinite(s->max_velocity_dps) && s->max_velocity_dps > 0))
+		return amb_diag_set(d, p->file, at(s->velocity_line, s), AMB_EINCONSISTENT,
+				    "servo %d: max_velocity_dps must be positive", s->id);
+	if (!(isfinite(s->max_accel_dps2) && s->max_accel_dps2 > 0))
+		return amb_diag_set(d, p->file, at(s->accel_line, s), AMB_EINCONSISTENT,
+				    "servo %d: max_accel_dps2 must be positive", s->id);
 	t0 = amb_calib_ticks(&s->calib, s->min_deg);
 	t1 = amb_calib_ticks(&s->calib, s->max_deg);
 	s->lo_ticks = fmin(t0, t1);
@@ -171,6 +239,8 @@ static int finish_servo(struct amb_puppet *p, struct amb_puppet_servo *s, amb_mo
 	slope = amb_calib_min_slope(&s->calib);
 	s->vmax_ticks = s->max_velocity_dps * slope;
 	s->amax_ticks = s->max_accel_dps2 * slope;
+	if (check_speed(p, s, &m, slope, d) < 0)
+		return -1;
 	s->rest_deg = amb_puppet_servo_angle(s, p->rest_pose_deg);
 	if (s->rest_deg < s->min_deg || s->rest_deg > s->max_deg)
 		return amb_diag_set(
@@ -181,29 +251,40 @@ static int finish_servo(struct amb_puppet *p, struct amb_puppet_servo *s, amb_mo
 	return 0;
 }
 
-int amb_puppet_finish(struct amb_puppet *p, amb_model_range_fn range, void *ctx, struct amb_diag *d)
+int amb_puppet_finish_models(struct amb_puppet *p, amb_model_limits_fn limits, void *ctx,
+			     struct amb_diag *d)
 {
+	double read_s;
 	if (p->n_servos < 1 || p->n_servos > AMB_PUPPET_MAX_SERVOS)
 		return amb_diag_set(d, p->file, 0, AMB_EINCONSISTENT,
 				    "servos: a puppet needs 1 to %d servos", AMB_PUPPET_MAX_SERVOS);
-	if (!(isfinite(p->rate_hz) && p->rate_hz >= 1 && p->rate_hz <= 2000))
-		return amb_diag_set(d, p->file, p->rate_line, AMB_ERANGE, "rate_hz: %g is not in 1..2000",
-				    p->rate_hz);
+	if (!(isfinite(p->rate_hz) && p->rate_hz >= AMB_RATE_MIN_HZ && p->rate_hz <= AMB_RATE_MAX_HZ))
+		return amb_diag_set(d, p->file, p->rate_line, AMB_ERANGE, "rate_hz: %g is not in %g..%g",
+				    p->rate_hz, AMB_RATE_MIN_HZ, AMB_RATE_MAX_HZ);
 	if (p->read_every < 1 || p->read_every > 1000)
 		return amb_diag_set(d, p->file, p->read_every_line, AMB_ERANGE, "read_every: %d is not in 1..1000",
 				    p->read_every);
+	read_s = p->read_every / p->rate_hz;
+	if (read_s > AMB_READ_PERIOD_MAX_S * (1 + 1e-12))
+		return amb_diag_set(d, p->file, p->read_every_line, AMB_ERANGE,
+				    "read_every: %d at rate_hz %g reads every %g s; a silent servo must "
+				    "be noticed within %g s, so at most %d",
+				    p->read_every, p->rate_hz, read_s, AMB_READ_PERIOD_MAX_S,
+				    (int)floor(p->rate_hz * AMB_READ_PERIOD_MAX_S));
 	if (!amb_fault_policy_name(p->fault_policy) || !amb_stop_policy_name(p->stop_policy))
 		return amb_diag_set(d, p->file, 0, AMB_EINCONSISTENT, "bad fault or stop policy");
 	if (p->default_preset[0] && !amb_puppet_preset(p, p->default_preset))
 		return amb_diag_set(d, p->file, p->default_preset_line, AMB_EINCONSISTENT,
 				    "default_preset: there is no preset '%s'", p->default_preset);
 	for (int j = 0; j < AMB_JOINTS; j++)
-		if (!isfinite(p->rest_pose_deg[j]))
-			return amb_diag_set(d, p->file, 0, AMB_EINCONSISTENT,
-					    "rest_pose: %s is not a number", amb_joint_name(j));
+		if (!(fabs(p->rest_pose_deg[j]) <= AMB_ANGLE_MAX_DEG))
+			return amb_diag_set(d, p->file, p->rest_line[j], AMB_ERANGE,
+					    "rest_pose: %s: %g is not an angle within one turn either "
+					    "way (+-%g deg)",
+					    amb_joint_name(j), p->rest_pose_deg[j], AMB_ANGLE_MAX_DEG);
 	for (int i = 0; i < p->n_servos; i++) {
 		struct amb_puppet_servo *s = &p->servo[i];
-		if (finish_servo(p, s, range, ctx, d) < 0)
+		if (finish_servo(p, s, limits, ctx, d) < 0)
 			return -1;
 		for (int k = 0; k < i; k++) {
 			if (p->servo[k].id == s->id)
@@ -217,4 +298,22 @@ int amb_puppet_finish(struct amb_puppet *p, amb_model_range_fn range, void *ctx,
 		}
 	}
 	return 0;
+}
+
+struct range_only {
+	amb_model_range_fn range;
+	void *ctx;
+};
+
+static int range_limits(const char *model, struct amb_model_limits *out, void *ctx)
+{
+	const struct range_only *r = ctx;
+	out->max_ticks_s = 0;
+	return r->range(model, &out->lo_ticks, &out->hi_ticks, r->ctx);
+}
+
+int amb_puppet_finish(struct amb_puppet *p, amb_model_range_fn range, void *ctx, struct amb_diag *d)
+{
+	struct range_only r = {range, ctx};
+	return amb_puppet_finish_models(p, range_limits, &r, d);
 }

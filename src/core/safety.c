@@ -135,8 +135,15 @@ double amb_move_duration(double dist, double vmax, double amax, double fraction,
 		fraction = 1;
 	if (!isfinite(d))
 		return min_s;
+	if (!positive(vmax) || !positive(amax))
+		return INFINITY; /* no finite move: the caller must not plan one */
 	t = fmax(1.875 * d / (fraction * vmax), sqrt(5.7735 * d / (fraction * amax)));
-	if (!isfinite(t) || t < min_s)
-		t = min_s;
-	return t;
+	if (isnan(t))
+		return INFINITY;
+	return t < min_s ? min_s : t;
+}
+
+double amb_soft_move_s(double dist, double vmax, double amax)
+{
+	return amb_move_duration(dist, vmax, amax, AMB_SOFT_FRACTION, AMB_SOFT_MIN_S);
 }

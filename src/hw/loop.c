@@ -10,9 +10,8 @@
 #include <string.h>
 #include <time.h>
 
-/* Soft moves use half the limits: a margin for the servo's own lag. */
-#define SOFT_FRACTION 0.5
-#define SOFT_MIN_S 0.3
+/* Longest gait time, a year: every time the loop plans stays a finite number. */
+#define DURATION_MAX_S 3.2e7
 /* Speed the gait starts from after the soft start, as a fraction of its own. */
 #define START_IN_FRACTION 0.05
 
@@ -63,6 +62,44 @@ const char *amb_loop_state_name(int state)
 	return state >= 0 && state <= AMB_LOOP_DONE ? state_names[state] : NULL;
 }
 
+/*
+ * What the loop plans from a puppet must be finite and short however the
+ * puppet was made (amb_puppet_finish() checks the same at load): the range,
+ * limits and rest of every servo, and a soft move across the whole range
+ * within AMB_SOFT_MAX_S, so that a stop asked for always comes to an end.
+ */
+static int check_servos(const struct amb_puppet *p, struct amb_diag *d)
+{
+	if (p->n_servos < 1 || p->n_servos > AMB_PUPPET_MAX_SERVOS)
+		return amb_diag_set(d, p->file, 0, EINVAL, "loop: a puppet has 1 to %d servos, not %d",
+				    AMB_PUPPET_MAX_SERVOS, p->n_servos);
+	for (int i = 0; i < p->n_servos; i++) {
+		const struct amb_puppet_servo *ps = &p->servo[i];
+		double T = amb_soft_move_s(ps->hi_ticks - ps->lo_ticks, ps->vmax_ticks, ps->amax_ticks);
+		if (!(isfinite(ps->lo_ticks) && isfinite(ps->hi_ticks) && ps->lo_ticks < ps->hi_ticks &&
+		      ps->rest_ticks >= ps->lo_ticks && ps->rest_ticks <= ps->hi_ticks))
+			return amb_diag_set(d, p->file, ps->line, EINVAL,
+					    "loop: servo %d (%s): range %g..%g ticks or rest %g ticks "
+					    "is not a finite range holding the rest",
+					    ps->id, ps->label, ps->lo_ticks, ps->hi_ticks, ps->rest_ticks);
+		if (!(T <= AMB_SOFT_MAX_S))
+			return amb_diag_set(d, p->file, ps->line, EINVAL,
+					    "loop: servo %d (%s): a soft move across its range would take "
+					    "%g s, more than %g s (velocity %g ticks/s, acceleration %g "
+					    "ticks/s^2)",
+					    ps->id, ps->label, T, AMB_SOFT_MAX_S, ps->vmax_ticks,
+					    ps->amax_ticks);
+	}
+	return 0;
+}
+
+/* A soft move's duration, never longer than AMB_SOFT_MAX_S (nor NaN). */
+static double soft_move(double dist, const struct amb_puppet_servo *ps)
+{
+	double T = amb_soft_move_s(dist, ps->vmax_ticks, ps->amax_ticks);
+	return T <= AMB_SOFT_MAX_S ? T : AMB_SOFT_MAX_S;
+}
+
 struct amb_loop *amb_loop_new(const struct amb_loop_config *c, struct amb_diag *d)
 {
 	struct amb_loop *l;
@@ -78,6 +115,15 @@ struct amb_loop *amb_loop_new(const struct amb_loop_config *c, struct amb_diag *
 		amb_diag_set(d, NULL, 0, EINVAL, "loop: rate %g Hz is not in 1..2000", rate);
 		return NULL;
 	}
+	if (!(c->start_in_s <= AMB_SOFT_MAX_S) || !(c->duration_s <= DURATION_MAX_S)) {
+		amb_diag_set(d, NULL, 0, EINVAL,
+			     "loop: start-in %g s or duration %g s is not a number up to %g s and "
+			     "%g s",
+			     c->start_in_s, c->duration_s, AMB_SOFT_MAX_S, DURATION_MAX_S);
+		return NULL;
+	}
+	if (check_servos(c->puppet, d) < 0)
+		return NULL;
 	l = calloc(1, sizeof *l);
 	if (!l) {
 		amb_diag_set(d, NULL, 0, ENOMEM, "out of memory");
@@ -195,16 +241,14 @@ int amb_loop_begin(struct amb_loop *l, struct amb_diag *d)
 		amb_synth_init_param(l->synth, AMB_P_SPEED_MULT,
 				     fmax(lo, l->speed_mult * START_IN_FRACTION));
 	gait_targets(l, first);
-	l->move_T = SOFT_MIN_S;
+	l->move_T = AMB_SOFT_MIN_S;
 	for (int i = 0; i < l->n; i++) {
 		const struct amb_puppet_servo *ps = &l->p->servo[i];
 		struct servo_rt *s = &l->s[i];
 		s->from = l->present[i];
 		s->to =
 		    isnan(first[i]) ? s->from : fmin(fmax(first[i], ps->lo_ticks), ps->hi_ticks);
-		l->move_T =
-		    fmax(l->move_T, amb_move_duration(s->to - s->from, ps->vmax_ticks,
-						      ps->amax_ticks, SOFT_FRACTION, SOFT_MIN_S));
+		l->move_T = fmax(l->move_T, soft_move(s->to - s->from, ps));
 	}
 	{
 		char detail[96]; /* the ring keeps what fits */
@@ -224,14 +268,13 @@ int amb_loop_begin(struct amb_loop *l, struct amb_diag *d)
 
 static void start_soft_stop(struct amb_loop *l, const char *why)
 {
-	double T = SOFT_MIN_S, lo, hi;
+	double T = AMB_SOFT_MIN_S, lo, hi;
 	for (int i = 0; i < l->n; i++) {
 		const struct amb_puppet_servo *ps = &l->p->servo[i];
 		/* The blend may start anywhere in the range: plan for the farthest. */
 		double far =
 		    fmax(fabs(ps->rest_ticks - ps->lo_ticks), fabs(ps->hi_ticks - ps->rest_ticks));
-		T = fmax(T, amb_move_duration(far, ps->vmax_ticks, ps->amax_ticks, SOFT_FRACTION,
-					      SOFT_MIN_S));
+		T = fmax(T, soft_move(far, ps));
 	}
 	if (l->state == AMB_LOOP_SOFT_START && !l->frozen) {
 		/* Stopped before the gait began: blend from where the move got to. */

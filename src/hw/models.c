@@ -5,10 +5,13 @@
  * model in docs/protocols.md). Adding a model is adding one entry.
  */
 #include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
 #include "proto-internal.h"
+#include "ambler/bus.h"
 
 #define REG(a, s) {.addr = (a), .size = (s)}
 #define COUNT(a) ((uint8_t)(sizeof(a) / sizeof((a)[0])))
@@ -218,6 +221,53 @@ int amb_model_baud_value(const struct amb_model *m, uint32_t baud)
 	for (unsigned v = 0; m && v < m->nbauds; v++)
 		if (m->bauds[v] && m->bauds[v] == baud)
 			return (int)v;
+	errno = EINVAL;
+	return -1;
+}
+
+static int cmp_baud(const void *a, const void *b)
+{
+	uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+	return (x > y) - (x < y);
+}
+
+int amb_bus_baud_check(const char *protocol, long baud, char *why, size_t cap)
+{
+	uint32_t rates[64];
+	size_t n = 0, len = 0;
+	int known = 0, found = 0;
+	for (size_t i = 0; protocol && i < NMODELS; i++) {
+		if (strcasecmp(models[i].protocol, protocol))
+			continue;
+		known = 1;
+		for (unsigned v = 0; v < models[i].nbauds; v++) {
+			uint32_t b = models[i].bauds[v];
+			size_t k = 0;
+			while (k < n && rates[k] != b)
+				k++;
+			if (!b || k < n || n == sizeof rates / sizeof rates[0])
+				continue;
+			rates[n++] = b;
+			found |= (long)b == baud;
+		}
+	}
+	if (found)
+		return 0;
+	if (!known) {
+		if (why && cap)
+			snprintf(why, cap, "'%s' is not a protocol", protocol ? protocol : "");
+		errno = ENOENT;
+		return -1;
+	}
+	qsort(rates, n, sizeof rates[0], cmp_baud);
+	if (why && cap) {
+		len = (size_t)snprintf(why, cap, "%ld is not a baud rate of %s servos (", baud, protocol);
+		for (size_t k = 0; k < n && len < cap; k++)
+			len += (size_t)snprintf(why + len, cap - len, "%s%lu", k ? ", " : "",
+						(unsigned long)rates[k]);
+		if (len < cap)
+			snprintf(why + len, cap - len, ")");
+	}
 	errno = EINVAL;
 	return -1;
 }

@@ -11,14 +11,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-int amb_hw_model_range(const char *model, double *lo_ticks, double *hi_ticks, void *ctx)
+int amb_hw_model_limits(const char *model, struct amb_model_limits *out, void *ctx)
 {
 	const struct amb_model *m = amb_model_find(model);
 	(void)ctx;
 	if (!m)
 		return -1;
-	*lo_ticks = m->min_ticks_default;
-	*hi_ticks = m->max_ticks_default;
+	out->lo_ticks = m->min_ticks_default;
+	out->hi_ticks = m->max_ticks_default;
+	/* rev/min -> ticks/s */
+	out->max_ticks_s = m->no_load_rpm * m->ticks_per_rev / 60.0;
 	return 0;
 }
 

@@ -5,8 +5,8 @@
 
 #include "ambler/puppet.h"
 
-/* Position range of a model from the servo model tables (amb_model_range_fn). */
-int amb_hw_model_range(const char *model, double *lo_ticks, double *hi_ticks, void *ctx);
+/* Position range and no-load speed of a model from the model tables (amb_model_limits_fn). */
+int amb_hw_model_limits(const char *model, struct amb_model_limits *out, void *ctx);
 
 /* Defaults of every optional key. */
 void amb_hw_puppet_defaults(struct amb_puppet *p);

@@ -2,12 +2,16 @@
 /* The YAML puppet reader (libyaml). Format: docs/puppet-format.md. */
 #include "puppet-file.h"
 
+#include "ambler/bus.h"
+#include "ambler/proto.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <yaml.h>
 
 struct reader {
@@ -143,11 +147,23 @@ static int bus_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg
 	struct amb_puppet *p = r->p;
 	long baud;
 	(void)arg;
-	if (!strcmp(key, "protocol"))
-		return get_string(r, "bus.protocol", v, p->protocol, sizeof p->protocol);
+	if (!strcmp(key, "protocol")) {
+		char list[80] = "";
+		p->protocol_line = line_of(v);
+		if (get_string(r, "bus.protocol", v, p->protocol, sizeof p->protocol) < 0)
+			return -1;
+		if (amb_proto_find(p->protocol))
+			return 0;
+		for (size_t i = 0; amb_proto_at(i); i++)
+			snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? ", " : "",
+				 amb_proto_at(i)->name);
+		return fail(r, v, "bus.protocol: '%s' is not one of %s", p->protocol, list);
+	}
 	if (!strcmp(key, "port"))
 		return get_string(r, "bus.port", v, p->port, sizeof p->port);
 	if (!strcmp(key, "baud")) {
+		/* the rates the protocol's servos know are checked once the protocol is in */
+		p->baud_line = line_of(v);
 		if (get_int(r, "bus.baud", v, 1200, 20000000, &baud) < 0)
 			return -1;
 		p->baud = baud;
@@ -163,6 +179,7 @@ static int rest_pair(struct reader *r, const char *key, yaml_node_t *v, void *ar
 	if (j < 0)
 		return fail(r, v, "rest_pose: '%s' is not a joint (lf.shoulder ... rh.fetlock)",
 			    key);
+	r->p->rest_line[j] = line_of(v);
 	return get_number(r, "rest_pose", v, &r->p->rest_pose_deg[j]);
 }
 
@@ -195,8 +212,17 @@ static int servo_pair(struct reader *r, const char *key, yaml_node_t *v, void *a
 		return 0;
 	}
 	if (!strcmp(key, "model")) {
+		char list[80] = "";
 		sa->seen |= SEEN_MODEL;
-		return get_string(r, "model", v, s->model, sizeof s->model);
+		s->model_line = line_of(v);
+		if (get_string(r, "model", v, s->model, sizeof s->model) < 0)
+			return -1;
+		if (amb_model_find(s->model))
+			return 0;
+		for (size_t i = 0; amb_model_at(i); i++)
+			snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? ", " : "",
+				 amb_model_at(i)->key);
+		return fail(r, v, "model: '%s' is not one of %s", s->model, list);
 	}
 	if (!strcmp(key, "name")) {
 		sa->seen |= SEEN_NAME;
@@ -239,10 +265,12 @@ static int servo_pair(struct reader *r, const char *key, yaml_node_t *v, void *a
 	}
 	if (!strcmp(key, "max_velocity_dps")) {
 		sa->seen |= SEEN_VEL;
+		s->velocity_line = line_of(v);
 		return get_number(r, "max_velocity_dps", v, &s->max_velocity_dps);
 	}
 	if (!strcmp(key, "max_accel_dps2")) {
 		sa->seen |= SEEN_ACC;
+		s->accel_line = line_of(v);
 		return get_number(r, "max_accel_dps2", v, &s->max_accel_dps2);
 	}
 	return 1;
@@ -275,6 +303,14 @@ static int read_servo(struct reader *r, yaml_node_t *defaults, yaml_node_t *n,
 	for (size_t i = 0; i < sizeof required / sizeof required[0]; i++)
 		if (!(sa.seen & required[i].bit))
 			return fail(r, n, "servo: missing key '%s'", required[i].key);
+	{
+		const struct amb_model *m = amb_model_find(s->model);
+		if (m && strcasecmp(m->protocol, r->p->protocol))
+			return amb_diag_set(r->d, r->file, s->model_line ? s->model_line : s->line,
+					    AMB_EINCONSISTENT,
+					    "servo %d: model: a %s speaks %s, but bus.protocol is %s",
+					    s->id, m->name, m->protocol, r->p->protocol);
+	}
 	if (!s->calib_line)
 		s->calib_line = s->line;
 	if (!s->limits_line)
@@ -412,6 +448,12 @@ static int read_puppet(struct reader *r)
 		return -1;
 	if (!ta.have_bus)
 		return fail(r, root, "missing key 'bus'");
+	{
+		char why[200];
+		if (amb_bus_baud_check(r->p->protocol, r->p->baud, why, sizeof why) < 0)
+			return amb_diag_set(r->d, r->file, r->p->baud_line, AMB_ERANGE, "bus.baud: %s",
+					    why);
+	}
 	if (!ta.servos)
 		return fail(r, root, "missing key 'servos'");
 	if (seq_len(ta.servos) < 1 || seq_len(ta.servos) > AMB_PUPPET_MAX_SERVOS)
@@ -425,6 +467,91 @@ static int read_puppet(struct reader *r)
 	return 0;
 }
 
+/*
+ * libyaml's scanner looks through its whole stack of flow levels for every
+ * token, and its loader compares every anchor with all the ones before:
+ * both quadratic ('[' nested 100000 deep took minutes). A first pass over
+ * the events stops at the first collection nested deeper than a puppet can
+ * use or at one anchor too many, so the loader only ever sees text on which
+ * it is linear. A puppet nests 5 deep (servos, servo, calibration, point).
+ */
+#define NESTING_MAX 16
+#define ANCHORS_MAX 256
+
+static int yaml_error(yaml_parser_t *parser, const char *name, struct amb_diag *d)
+{
+	return amb_diag_set(d, name, (int)parser->problem_mark.line + 1, AMB_EPARSE, "YAML: %s%s%s",
+			    parser->problem ? parser->problem : "syntax error",
+			    parser->context ? " " : "", parser->context ? parser->context : "");
+}
+
+static int check_shape(const char *text, size_t len, const char *name, struct amb_diag *d)
+{
+	yaml_parser_t parser;
+	yaml_event_t ev;
+	int depth = 0, anchors = 0, rc = 0, done = 0;
+	if (!yaml_parser_initialize(&parser))
+		return amb_diag_set(d, name, 0, ENOMEM, "out of memory");
+	yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
+	while (!done && rc == 0) {
+		const char *anchor = NULL;
+		int line;
+		if (!yaml_parser_parse(&parser, &ev)) {
+			rc = yaml_error(&parser, name, d);
+			break;
+		}
+		line = (int)ev.start_mark.line + 1;
+		switch (ev.type) {
+		case YAML_SEQUENCE_START_EVENT:
+		case YAML_MAPPING_START_EVENT:
+			anchor = ev.type == YAML_SEQUENCE_START_EVENT
+				     ? (const char *)ev.data.sequence_start.anchor
+				     : (const char *)ev.data.mapping_start.anchor;
+			if (++depth > NESTING_MAX)
+				rc = amb_diag_set(d, name, line, AMB_EPARSE,
+						  "nested deeper than %d levels (a puppet file needs 5)",
+						  NESTING_MAX);
+			break;
+		case YAML_SEQUENCE_END_EVENT:
+		case YAML_MAPPING_END_EVENT:
+			depth--;
+			break;
+		case YAML_SCALAR_EVENT:
+			anchor = (const char *)ev.data.scalar.anchor;
+			break;
+		case YAML_DOCUMENT_END_EVENT: /* the loader reads the first document only */
+		case YAML_STREAM_END_EVENT:
+			done = 1;
+			break;
+		default:
+			break;
+		}
+		if (rc == 0 && anchor && ++anchors > ANCHORS_MAX)
+			rc = amb_diag_set(d, name, line, AMB_EPARSE, "more than %d anchors (&name)",
+					  ANCHORS_MAX);
+		yaml_event_delete(&ev);
+	}
+	yaml_parser_delete(&parser);
+	return rc;
+}
+
+/* Check the shape, then load the first document. */
+static int load(const char *text, size_t len, const char *name, yaml_parser_t *parser,
+		yaml_document_t *doc, struct amb_diag *d)
+{
+	if (check_shape(text, len, name, d) < 0)
+		return -1;
+	if (!yaml_parser_initialize(parser))
+		return amb_diag_set(d, name, 0, ENOMEM, "out of memory");
+	yaml_parser_set_input_string(parser, (const unsigned char *)text, len);
+	if (!yaml_parser_load(parser, doc)) {
+		int rc = yaml_error(parser, name, d);
+		yaml_parser_delete(parser);
+		return rc;
+	}
+	return 0;
+}
+
 int amb_puppet_parse(const char *text, size_t len, const char *name, struct amb_puppet *p,
 		     struct amb_diag *d)
 {
@@ -433,16 +560,8 @@ int amb_puppet_parse(const char *text, size_t len, const char *name, struct amb_
 	struct amb_puppet *tmp;
 	struct reader r;
 	int rc;
-	if (!yaml_parser_initialize(&parser))
-		return amb_diag_set(d, name, 0, ENOMEM, "out of memory");
-	yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
-	if (!yaml_parser_load(&parser, &doc)) {
-		rc = amb_diag_set(d, name, (int)parser.problem_mark.line + 1, AMB_EPARSE,
-				  "YAML: %s%s%s", parser.problem ? parser.problem : "syntax error",
-				  parser.context ? " " : "", parser.context ? parser.context : "");
-		yaml_parser_delete(&parser);
-		return rc;
-	}
+	if (load(text, len, name, &parser, &doc, d) < 0)
+		return -1;
 	/* Fill a scratch copy so a failure leaves *p as it was. */
 	tmp = malloc(sizeof *tmp);
 	if (!tmp) {
@@ -455,7 +574,7 @@ int amb_puppet_parse(const char *text, size_t len, const char *name, struct amb_
 	r = (struct reader){&doc, tmp, name, d};
 	rc = read_puppet(&r);
 	if (rc == 0)
-		rc = amb_puppet_finish(tmp, amb_hw_model_range, NULL, d);
+		rc = amb_puppet_finish_models(tmp, amb_hw_model_limits, NULL, d);
 	if (rc == 0)
 		*p = *tmp;
 	{
@@ -489,16 +608,8 @@ int amb_puppet_calib_edit(const char *text, size_t len, int servo, struct amb_te
 	yaml_node_t *root, *servos = NULL, *sv, *value = NULL, *first_scalar = NULL;
 	int rc = -1, err = AMB_EPARSE;
 	memset(e, 0, sizeof *e);
-	if (!yaml_parser_initialize(&parser)) {
-		errno = ENOMEM;
+	if (load(text, len, NULL, &parser, &doc, NULL) < 0)
 		return -1;
-	}
-	yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
-	if (!yaml_parser_load(&parser, &doc)) {
-		yaml_parser_delete(&parser);
-		errno = AMB_EPARSE;
-		return -1;
-	}
 	root = yaml_document_get_root_node(&doc);
 	if (!root || root->type != YAML_MAPPING_NODE)
 		goto out;
