@@ -83,12 +83,66 @@ static void test_check_gate(void **state)
 			     3);
 }
 
+/* The horse with one text replaced; written to dir/name. */
+static void horse_with(const char *name, const char *what, const char *with, char *path, size_t cap)
+{
+	char *text = tu_read_file(puppet, NULL), *at = strstr(text, what), *out;
+	size_t n = strlen(text) + strlen(with) + 1;
+	assert_non_null(at);
+	out = malloc(n);
+	assert_non_null(out);
+	snprintf(out, n, "%.*s%s%s", (int)(at - text), text, with, at + strlen(what));
+	snprintf(path, cap, "%s/%s", dir, name);
+	tu_write_file(path, out);
+	free(out);
+	free(text);
+}
+
+/* Numbers beyond physics or the servo tables, and unknown names, are refused at load. */
+static void test_bounds_at_load(void **state)
+{
+	static const struct {
+		const char *what, *with, *msg;
+	} cases[] = {
+	    {"max_accel_dps2: 6000", "max_accel_dps2: 1e-30",
+	     "accel.yaml:47: servo 1: max_accel_dps2: 1e-30 is too small: a soft move across "
+	     "limits_deg [-100, 30] would take"},
+	    {"protocol: dxl2", "protocol: can",
+	     "protocol.yaml:20: bus.protocol: 'can' is not one of dxl2, dxl1, scs, sts"},
+	    {"baud: 1000000", "baud: 999999",
+	     "baud.yaml:22: bus.baud: 999999 is not a baud rate of dxl2 servos (9600, 57600"},
+	    {"  model: xl430", "  model: xl320",
+	     "model.yaml:45: model: 'xl320' is not one of xl430, xm430, ax12, sts3215, scs0009"},
+	    {"[[-110, 811], [-90, 1034]", "[[-1e308, 811], [-90, 1034]",
+	     "table.yaml:52: servo 1: calibration point 1 (-1e+308 deg, 811 ticks): angle beyond "
+	     "one turn either way"},
+	    {"fault_policy: rest", "fault_policy: panic",
+	     "policy.yaml:25: fault_policy: 'panic' is not one of hold, rest, torque-off"},
+	    {"version: 1\n", "version: 1\nname2: [[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]\n",
+	     "nested.yaml:18: nested deeper than 16 levels"},
+	};
+	static const char *const names[] = {"accel.yaml", "protocol.yaml", "baud.yaml", "model.yaml",
+					    "table.yaml", "policy.yaml", "nested.yaml"};
+	(void)state;
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		char path[600], *err = NULL;
+		horse_with(names[i], cases[i].what, cases[i].with, path, sizeof path);
+		if (tu_run(NULL, &err, "%s run %s --duration 1 --no-realtime", AMBLER_TEST_BINARY,
+			   path) != 3 ||
+		    !strstr(err, cases[i].msg))
+			fail_msg("case %zu: %s", i, err);
+		assert_non_null(strstr(err, "ambler run: "));
+		free(err);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_presets),
 		cmocka_unit_test(test_options_and_ports),
 		cmocka_unit_test(test_check_gate),
+		cmocka_unit_test(test_bounds_at_load),
 	};
 	return cmocka_run_group_tests(tests, setup, NULL);
 }
