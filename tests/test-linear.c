@@ -117,6 +117,10 @@ static void puppet_files(void **state)
 	add(&t, "version: 1\nbus: {protocol: dxl2}\nservos:\n");
 	repeat(&t, "  - block:\n", BIG);
 	puppet_refused("puppet: a long block sequence", &t, 4, "a puppet has 1 to 32 servos");
+	add(&t, "version: 1\nbus: {protocol: dxl2}\nservos:\n  - {id: 1, calibration: [[0, 1]");
+	repeat(&t, ", [0, 1]", BIG);
+	add(&t, "]}\n");
+	puppet_refused("puppet: a 4 MB flow list", &t, 4, "calibration: needs 2 to 32 points");
 	/* libyaml's loader compares every anchor with all before it */
 	add(&t, "name:\n");
 	for (int i = 0; t.len < BIG; i++)
