@@ -247,7 +247,8 @@ static void rejects_with_file_line_and_key(void **state)
 	    {"bus: {", "bus: {port: x, port: y, ", 3, "appears twice"},
 	    {"servo_defaults: {model", "servo_defaults: {id: 3, model", 10, "each servo"},
 	    {"rate_hz: 50\n", "rate_hz: [50\n", 5, "YAML"},
-	    {"rate_hz: 50\n", "rate_hz: 50\ndefault_preset: fast\n", 5, "no preset 'fast'"},
+	    {"rate_hz: 50\n", "rate_hz: 50\ndefault_preset: fast\n", 5,
+	     "no preset 'fast' (the file's presets: slow)"},
 	};
 	(void)state;
 	need_yaml();

@@ -273,9 +273,15 @@ int amb_puppet_finish_models(struct amb_puppet *p, amb_model_limits_fn limits, v
 				    (int)floor(p->rate_hz * AMB_READ_PERIOD_MAX_S));
 	if (!amb_fault_policy_name(p->fault_policy) || !amb_stop_policy_name(p->stop_policy))
 		return amb_diag_set(d, p->file, 0, AMB_EINCONSISTENT, "bad fault or stop policy");
-	if (p->default_preset[0] && !amb_puppet_preset(p, p->default_preset))
+	if (p->default_preset[0] && !amb_puppet_preset(p, p->default_preset)) {
+		char list[AMB_PRESETS_MAX * (AMB_NAME_MAX + 2)] = "";
+		for (int i = 0; i < p->n_presets; i++)
+			snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
+				 i ? ", " : "", p->preset[i].name);
 		return amb_diag_set(d, p->file, p->default_preset_line, AMB_EINCONSISTENT,
-				    "default_preset: there is no preset '%s'", p->default_preset);
+				    "default_preset: there is no preset '%s' (the file's presets: %s)",
+				    p->default_preset, p->n_presets ? list : "none");
+	}
 	for (int j = 0; j < AMB_JOINTS; j++)
 		if (!(fabs(p->rest_pose_deg[j]) <= AMB_ANGLE_MAX_DEG))
 			return amb_diag_set(d, p->file, p->rest_line[j], AMB_ERANGE,
