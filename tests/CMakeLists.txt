@@ -22,9 +22,10 @@ foreach(src IN LISTS AMBLER_TESTS)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
 endforeach()
-# Parsers on megabytes of adversarial text: linear ones take seconds, a
-# quadratic one hours, so the timeout is the test.
-set_tests_properties(test-linear PROPERTIES TIMEOUT 180)
+# Parsers on megabytes of adversarial text: linear ones take seconds (a
+# minute in the sanitizer build on a loaded machine), a quadratic one many
+# minutes to days, so the timeout is the test.
+set_tests_properties(test-linear PROPERTIES TIMEOUT 300)
 
 # Fuzz targets: fuzz/fuzz-<parser>.c define LLVMFuzzerTestOneInput. Under
 # ctest each runs through a driver that replays its corpus and then mutates

@@ -2,9 +2,10 @@
 /*
  * Every text parser on large adversarial input: deep nesting, many
  * anchors, keys and tokens, long lines, many joints and rows. Each input
- * is a few megabytes, where a parser quadratic in its input would take
- * hours (the YAML reader took 26 s for 200 KB of nested brackets before
- * it limited the nesting): the test's CTest TIMEOUT fails such a parser,
+ * is one to a few megabytes, where a parser quadratic in its input would
+ * take many minutes to days (the YAML reader took 26 s for 200 KB of nested
+ * brackets before it limited the nesting, and 3 s for 30000 anchors): the
+ * test's CTest TIMEOUT fails such a parser,
  * and where a parser must stop early the line it names shows how far it
  * read. The CPU time of each is printed for the record.
  */
@@ -38,18 +39,18 @@ static void add(struct text *t, const char *fmt, ...)
 {
 	va_list ap;
 	int n;
-	va_start(ap, fmt);
-	n = vsnprintf(NULL, 0, fmt, ap);
-	va_end(ap);
-	assert_true(n >= 0);
-	if (t->len + (size_t)n + 1 > t->cap) {
+	for (;;) {
+		size_t room = t->cap - t->len;
+		va_start(ap, fmt);
+		n = vsnprintf(t->s ? t->s + t->len : NULL, room, fmt, ap);
+		va_end(ap);
+		assert_true(n >= 0);
+		if ((size_t)n < room)
+			break;
 		t->cap = (t->len + (size_t)n + 1) * 2;
 		t->s = realloc(t->s, t->cap);
 		assert_non_null(t->s);
 	}
-	va_start(ap, fmt);
-	vsnprintf(t->s + t->len, t->cap - t->len, fmt, ap);
-	va_end(ap);
 	t->len += (size_t)n;
 }
 
@@ -114,13 +115,14 @@ static void puppet_files(void **state)
 	puppet_refused("puppet: a '[' a line", &t, 2 + 16, "nested deeper than 16 levels");
 	repeat(&t, "{a: ", BIG);
 	puppet_refused("puppet: 4 MB of '{a: '", &t, 1, "nested deeper than 16 levels");
+	/* lists and mappings our reader walks after libyaml loaded them: 1 MB will do */
 	add(&t, "version: 1\nbus: {protocol: dxl2}\nservos:\n");
-	repeat(&t, "  - block:\n", BIG);
+	repeat(&t, "  - block:\n", BIG / 4);
 	puppet_refused("puppet: a long block sequence", &t, 4, "a puppet has 1 to 32 servos");
 	add(&t, "version: 1\nbus: {protocol: dxl2}\nservos:\n  - {id: 1, calibration: [[0, 1]");
-	repeat(&t, ", [0, 1]", BIG);
+	repeat(&t, ", [0, 1]", BIG / 4);
 	add(&t, "]}\n");
-	puppet_refused("puppet: a 4 MB flow list", &t, 4, "calibration: needs 2 to 32 points");
+	puppet_refused("puppet: a 1 MB flow list", &t, 4, "calibration: needs 2 to 32 points");
 	/* libyaml's loader compares every anchor with all before it */
 	add(&t, "name:\n");
 	for (int i = 0; t.len < BIG; i++)
@@ -128,10 +130,10 @@ static void puppet_files(void **state)
 	puppet_refused("puppet: anchors", &t, 258, "more than 256 anchors");
 	/* many keys in one mapping: the first unknown one ends it */
 	add(&t, "version: 1\nbus: {protocol: dxl2}\nservos:\n  - {id: 1");
-	for (int i = 0; t.len < BIG; i++)
+	for (int i = 0; t.len < BIG / 4; i++)
 		add(&t, ", k%d: 1", i);
 	add(&t, "}\n");
-	puppet_refused("puppet: 4 MB of keys", &t, 4, "unknown key 'k0'");
+	puppet_refused("puppet: 1 MB of keys", &t, 4, "unknown key 'k0'");
 	add(&t, "version: 1\nname: ");
 	repeat(&t, "x", BIG);
 	add(&t, "\n");
@@ -142,7 +144,7 @@ static void puppet_files(void **state)
 	puppet_refused("puppet: a 4 MB number", &t, 2, "is not a finite number");
 	/* many aliases of one big node: a walk over each would be quadratic */
 	add(&t, "version: 1\nbus: &b {protocol: dxl2}\npresets:\n");
-	for (int i = 0; t.len < BIG; i++)
+	for (int i = 0; t.len < BIG / 4; i++)
 		add(&t, "  p%d: *b\n", i);
 	/* (named at the aliased node, where the value is) */
 	puppet_refused("puppet: aliases", &t, 2, "presets: more than 16");

@@ -238,7 +238,7 @@ static void rejects_with_file_line_and_key(void **state)
 	    {"model: xm430", "model: mx64", 19,
 	     "model: 'mx64' is not one of xl430, xm430, ax12, sts3215, scs0009"},
 	    {"model: xm430", "model: ax12", 19,
-	     "servo 4: model: a AX-12A speaks dxl1, but bus.protocol is dxl2"},
+	     "servo 4: model: ax12 (AX-12A) speaks dxl1, but bus.protocol is dxl2"},
 	    {"max_velocity_dps: 100", "max_velocity_dps: -1", 20, "positive"},
 	    {"max_velocity_dps: 100", "max_velocity_dps: .nan", 20, "finite"},
 	    {"    joint: lf.elbow\n", "", 17, "missing key 'joint'"},
@@ -310,7 +310,7 @@ static void refuses_values_beyond_their_bounds(void **state)
 	    {"limits_deg: [-20, 20]", "limits_deg: [-30, 30]", "limits_deg: [-30.5, 30]", 21,
 	     "servo 4: limits_deg [-30.5, 30] reach beyond the calibrated angles [-30, 30]"},
 	    {"max_velocity_dps: 100", "max_velocity_dps: 276", "max_velocity_dps: 277", 20,
-	     "servo 4: max_velocity_dps: 277 is faster than a xm430 turns: at most 276.3 deg/s "
+	     "servo 4: max_velocity_dps: 277 is faster than xm430 servos turn: at most 276.3 deg/s "
 	     "through its calibration table"},
 	    {"max_velocity_dps: 100", "max_velocity_dps: 5.1", "max_velocity_dps: 4.9", 20,
 	     "servo 4: max_velocity_dps: 4.9 is too slow: a soft move across limits_deg [-20, 20] "
@@ -319,7 +319,7 @@ static void refuses_values_beyond_their_bounds(void **state)
 	     "servo 3: max_accel_dps2: 1e-30 is too small: a soft move across limits_deg [-30, "
 	     "40] would take"},
 	    {"max_accel_dps2: 2000", "max_accel_dps2: 250000", "max_accel_dps2: 1e6", 10,
-	     "servo 3: max_accel_dps2: 1e+06 is beyond a xl430: it would reach its no-load speed "
+	     "servo 3: max_accel_dps2: 1e+06 is beyond xl430 servos: they would reach their no-load speed "
 	     "in under 1 ms; at most 3.172e+05 deg/s^2"},
 	};
 	(void)state;

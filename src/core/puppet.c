@@ -150,14 +150,14 @@ static int check_speed(const struct amb_puppet *p, const struct amb_puppet_servo
 	double t_acc = amb_soft_move_s(range, DBL_MAX, s->amax_ticks);
 	if (m->max_ticks_s > 0 && s->vmax_ticks > m->max_ticks_s * (1 + 1e-12))
 		return amb_diag_set(d, p->file, at(s->velocity_line, s), AMB_ERANGE,
-				    "servo %d: max_velocity_dps: %g is faster than a %s turns: at "
+				    "servo %d: max_velocity_dps: %g is faster than %s servos turn: at "
 				    "most %.4g deg/s through its calibration table (no-load speed "
 				    "%.0f ticks/s)",
 				    s->id, s->max_velocity_dps, s->model, m->max_ticks_s / slope,
 				    m->max_ticks_s);
 	if (m->max_ticks_s > 0 && s->amax_ticks > m->max_ticks_s / AMB_SERVO_SPINUP_MIN_S)
 		return amb_diag_set(d, p->file, at(s->accel_line, s), AMB_ERANGE,
-				    "servo %d: max_accel_dps2: %g is beyond a %s: it would reach its "
+				    "servo %d: max_accel_dps2: %g is beyond %s servos: they would reach their "
 				    "no-load speed in under %g ms; at most %.4g deg/s^2",
 				    s->id, s->max_accel_dps2, s->model, AMB_SERVO_SPINUP_MIN_S * 1e3,
 				    m->max_ticks_s / AMB_SERVO_SPINUP_MIN_S / slope);

@@ -308,8 +308,8 @@ static int read_servo(struct reader *r, yaml_node_t *defaults, yaml_node_t *n,
 		if (m && strcasecmp(m->protocol, r->p->protocol))
 			return amb_diag_set(r->d, r->file, s->model_line ? s->model_line : s->line,
 					    AMB_EINCONSISTENT,
-					    "servo %d: model: a %s speaks %s, but bus.protocol is %s",
-					    s->id, m->name, m->protocol, r->p->protocol);
+					    "servo %d: model: %s (%s) speaks %s, but bus.protocol is %s",
+					    s->id, s->model, m->name, m->protocol, r->p->protocol);
 	}
 	if (!s->calib_line)
 		s->calib_line = s->line;
