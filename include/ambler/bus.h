@@ -86,6 +86,30 @@ AMB_API const struct amb_transport_ops *amb_transport_at(size_t i);
 
 /* ---- the bus ---- */
 
+/** Slowest baud rate ambler drives a bus at (puppet files, the simulator, scan). */
+#define AMB_BAUD_MIN 1200
+/** Fastest baud rate ambler drives a bus at. */
+#define AMB_BAUD_MAX 20000000
+
+/**
+ * The one baud rate rule: a whole number of bits per second in
+ * AMB_BAUD_MIN..AMB_BAUD_MAX.
+ * @return 0, or -1 with errno EINVAL.
+ */
+AMB_API int amb_baud_check(long baud);
+
+/**
+ * The baud rule of a puppet's bus: amb_baud_check(), and a rate that a
+ * servo model of the protocol can be set to (its Baud Rate register in the
+ * model tables); any other rate talks to no servo of that protocol.
+ * @param why  when not NULL, filled on failure with a sentence that lists
+ *             the protocol's rates ("57601 is not a baud rate of dxl2
+ *             servos (9600, 57600, ...)"), cut to cap bytes.
+ * @return 0, or -1 with errno EINVAL (not such a rate) or ENOENT (unknown
+ *         protocol).
+ */
+AMB_API int amb_bus_baud_check(const char *protocol, long baud, char *why, size_t cap);
+
 /** How to open a bus. Start from amb_bus_config_init(). */
 struct amb_bus_config {
 	const char *protocol;	 /**< codec: "dxl2", "dxl1", "scs", "sts" */
@@ -109,8 +133,8 @@ struct amb_bus;
 /**
  * Open a bus. Nothing of c is kept but transport_arg, which the bus does
  * not own: the simulated chain must outlive the bus.
- * @return NULL with errno ENOENT (protocol or transport unknown) or the
- *         transport's error.
+ * @return NULL with errno ENOENT (protocol or transport unknown), EINVAL
+ *         (baud outside amb_baud_check()) or the transport's error.
  */
 AMB_API struct amb_bus *amb_bus_open(const struct amb_bus_config *c);
 /** Close the transport and free the bus (NULL allowed). */
@@ -272,18 +296,6 @@ AMB_API const char *amb_bus_fault_name(enum amb_bus_fault_kind kind);
 
 /** @return the transport clock, microseconds. */
 AMB_API uint64_t amb_bus_now_us(const struct amb_bus *b);
-
-/**
- * The baud rule of a bus, the same for a puppet file's bus.baud and the
- * --baud of the commands: baud must be a rate that a servo model of the
- * protocol can be set to (its Baud Rate register in the model tables).
- * @param why  when not NULL, filled on failure with a sentence that lists
- *             the protocol's rates ("57601 is not a baud rate of dxl2
- *             servos (9600, 57600, ...)"), cut to cap bytes.
- * @return 0, or -1 with errno EINVAL (not such a rate) or ENOENT (unknown
- *         protocol).
- */
-AMB_API int amb_bus_baud_check(const char *protocol, long baud, char *why, size_t cap);
 
 #ifdef __cplusplus
 }

@@ -251,7 +251,7 @@ int amb_bus_baud_check(const char *protocol, long baud, char *why, size_t cap)
 			found |= (long)b == baud;
 		}
 	}
-	if (found)
+	if (found && amb_baud_check(baud) == 0)
 		return 0;
 	if (!known) {
 		if (why && cap)

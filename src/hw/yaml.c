@@ -2,7 +2,7 @@
 /* The YAML puppet reader (libyaml). Format: docs/puppet-format.md. */
 #include "puppet-file.h"
 
-#include "ambler/bus.h"
+#include "ambler/bus.h" /* the baud rules */
 #include "ambler/proto.h"
 
 #include <errno.h>
@@ -164,7 +164,7 @@ static int bus_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg
 	if (!strcmp(key, "baud")) {
 		/* the rates the protocol's servos know are checked once the protocol is in */
 		p->baud_line = line_of(v);
-		if (get_int(r, "bus.baud", v, 1200, 20000000, &baud) < 0)
+		if (get_int(r, "bus.baud", v, AMB_BAUD_MIN, AMB_BAUD_MAX, &baud) < 0)
 			return -1;
 		p->baud = baud;
 		return 0;
