@@ -97,6 +97,13 @@ struct amb_puppet {
 	int rate_line, read_every_line; /**< lines of rate_hz and read_every, 0 when not given */
 	int protocol_line, baud_line;	/**< lines of bus.protocol and bus.baud, 0 when not given */
 	int rest_line[AMB_JOINTS];	/**< line of each joint's rest_pose entry, 0 when not given */
+	/** The ros2 section: join a ROS 2 graph (ros2.h). */
+	struct {
+		int line;		/**< 0: the file has no ros2 section */
+		int domain_id;		/**< ROS domain id, when domain_line is not 0 */
+		int domain_line;	/**< 0: not given (ROS_DOMAIN_ID, else 0) */
+		double joint_states_hz; /**< 0: not given */
+	} ros2;
 };
 
 /*
