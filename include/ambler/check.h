@@ -8,6 +8,7 @@
  * Goals are recorded as whole ticks, so the step checks allow what rounding
  * can add: one tick per cycle for the velocity step and two for the change
  * of step, and half a tick beyond each end of the calibrated range.
+ * What each check judges, and what it cannot, is in docs/recording.md.
  * Pure: works on loaded data, never prints.
  */
 #ifndef AMBLER_CHECK_H
@@ -25,12 +26,12 @@ enum amb_check_kind {
 	AMB_CHECK_RANGE,      /**< every goal inside the calibrated range */
 	AMB_CHECK_VELOCITY,   /**< every step within the velocity limit */
 	AMB_CHECK_ACCEL,      /**< every change of step within the acceleration limit */
-	AMB_CHECK_TIMING,     /**< period error p99 within bounds, no drift */
+	AMB_CHECK_TIMING,     /**< real-time runs: period error p99, drift, no stall */
 	AMB_CHECK_TRACKING,   /**< present follows goal within the tracking tolerance */
-	AMB_CHECK_CONTINUITY, /**< no limiter clamps around parameter changes */
-	AMB_CHECK_SOFT_START, /**< the first goal starts from the present pose */
-	AMB_CHECK_FAULTS,     /**< no servo faults were recorded */
-	AMB_CHECK_REFERENCE,  /**< goals within tolerance of the reference run */
+	AMB_CHECK_CONTINUITY, /**< no limiter at work around parameter changes */
+	AMB_CHECK_SOFT_START, /**< the first goals leave the start pose within soft limits */
+	AMB_CHECK_FAULTS,     /**< no servo faults, recorded or seen in the positions */
+	AMB_CHECK_REFERENCE,  /**< goals, present positions, events as in the reference */
 	AMB_CHECKS
 };
 
@@ -44,9 +45,18 @@ struct amb_check_opts {
 	double timing_fraction; /**< largest allowed p99 |period error|, fraction of the period */
 	int max_lag;		/**< response delays searched, cycles */
 	int allow_faults;	/**< 1: recorded faults do not fail the check */
+	double stall_periods;	/**< longest allowed gap between two rows, periods */
+	double present_tolerance_ticks; /**< largest allowed present deviation from the reference */
+	double event_tolerance_s; /**< largest allowed event time deviation; 0: two periods */
 };
 
-/** Defaults: rate from the recording, 80 ticks, 2 ticks, 0.25, 10 cycles, no faults. */
+/** Reads in a row a servo may miss before the loop must have reported a fault. */
+#define AMB_CHECK_MISSES 3
+
+/**
+ * Defaults: rate from the recording, 80 ticks, 2 ticks, 0.25, 10 cycles, no
+ * faults, 2 periods, 2 ticks, two periods.
+ */
 AMB_API void amb_check_defaults(struct amb_check_opts *o);
 
 /** Figures of one servo. Ticks; steps are per cycle. NaN where not measured. */
@@ -60,7 +70,11 @@ struct amb_check_servo {
 	double accel_limit, max_accel;
 	long accel_violations;
 	double track_max, track_rms;
-	double start_gap;
+	double start_gap; /**< |first goal - position read before torque on| */
+	double start_ticks; /**< position read before torque on */
+	double soft_max_step, soft_step_limit;	 /**< during the soft start */
+	double soft_max_accel, soft_accel_limit; /**< likewise */
+	long missed_reads;			 /**< longest run of reads without a reply */
 	double ref_goal_dev, ref_present_dev;
 	double first_violation_t; /**< time of the first violation of any kind, or NaN */
 };
@@ -78,7 +92,17 @@ struct amb_check_report {
 	int lag_cycles;
 	int param_changes;
 	long clamps_in_changes, clamp_events, fault_events;
+	int real_time;		 /**< 1: the recording says its times were measured */
+	long stalls;		 /**< gaps between rows longer than stall_periods */
+	double longest_gap_s;	 /**< NaN when timing was not judged */
+	double longest_gap_at_s; /**< time of the row before that gap */
+	long limit_cycles_in_changes; /**< cycles the goals ran at a limit during changes */
+	long braking_clamps;	 /**< clamps after a fault: the fault policy braking */
+	double fault_at_s;	 /**< first fault or fault policy event, NaN for none */
+	int silent_servos;	 /**< servos missing AMB_CHECK_MISSES reads with no fault event */
 	long ref_rows;
+	int ref_events, ref_events_compared;
+	double ref_event_dev_s; /**< largest event time deviation from the reference */
 	int all_pass;
 };
 

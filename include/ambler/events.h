@@ -39,6 +39,8 @@ enum amb_event_kind {
 	AMB_EV_RETRY,	       /**< the bus retried a transfer; value: retries */
 	AMB_EV_OVERRUN,	       /**< a cycle overran its period; value: cycles skipped */
 	AMB_EV_DROPPED,	       /**< records lost because the ring was full; value: count */
+	AMB_EV_START_POSITION, /**< where a servo was, read before torque on; value: ticks */
+	AMB_EV_REAL_TIME,      /**< the cycles ran on the wall clock, so t_s was measured */
 	AMB_EV_KINDS
 };
 

@@ -29,7 +29,13 @@ void amb_check_defaults(struct amb_check_opts *o)
 	o->timing_fraction = 0.25;
 	o->max_lag = 10;
 	o->allow_faults = 0;
+	o->stall_periods = 2;
+	o->present_tolerance_ticks = 2;
+	o->event_tolerance_s = 0;
 }
+
+/* Soft moves plan within this fraction of the limits (src/hw/loop.c). */
+#define SOFT_FRACTION 0.5
 
 #define G(rec, row, i) ((rec)->goal[(row) * (rec)->n_servos + (i)])
 #define P(rec, row, i) ((rec)->present[(row) * (rec)->n_servos + (i)])
@@ -131,11 +137,31 @@ static void check_limits(struct amb_check_report *r, const struct amb_recording 
 		note(r, AMB_CHECK_ACCEL, 1, "every step change within the acceleration limit");
 }
 
+static int real_time_of(const struct amb_recording *rec)
+{
+	for (int e = 0; e < rec->n_events; e++)
+		if (rec->events[e].kind == AMB_EV_REAL_TIME)
+			return 1;
+	return 0;
+}
+
 static void check_timing(struct amb_check_report *r, const struct amb_recording *rec,
 			 const struct amb_check_opts *o)
 {
 	long n = rec->n_rows - 1;
 	double T = r->period_s, *err;
+	r->real_time = real_time_of(rec);
+	if (!rec->has_events) {
+		note(r, AMB_CHECK_TIMING, 1,
+		     "not judged: no events file says whether the times were measured");
+		return;
+	}
+	if (!r->real_time) {
+		/* --no-realtime writes k periods: there is nothing to measure */
+		note(r, AMB_CHECK_TIMING, 1,
+		     "not judged: the run was not in real time, its times are whole periods");
+		return;
+	}
 	if (n < 1) {
 		note(r, AMB_CHECK_TIMING, 1, "too few rows to judge timing");
 		return;
@@ -145,8 +171,17 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 		note(r, AMB_CHECK_TIMING, 0, "out of memory");
 		return;
 	}
-	for (long k = 1; k <= n; k++)
-		err[k - 1] = fabs(rec->t_s[k] - rec->t_s[k - 1] - T);
+	r->longest_gap_s = 0;
+	for (long k = 1; k <= n; k++) {
+		double gap = rec->t_s[k] - rec->t_s[k - 1];
+		err[k - 1] = fabs(gap - T);
+		if (gap > o->stall_periods * T + 1e-9)
+			r->stalls++;
+		if (gap > r->longest_gap_s) {
+			r->longest_gap_s = gap;
+			r->longest_gap_at_s = rec->t_s[k - 1];
+		}
+	}
 	qsort(err, (size_t)n, sizeof *err, cmp_double);
 	r->period_err_p50_s = err[(n - 1) / 2];
 	r->period_err_p99_s = err[(long)ceil(0.99 * (double)n) - 1];
@@ -154,7 +189,14 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 	free(err);
 	r->drift_s = (rec->t_s[n] - rec->t_s[0]) - T * (double)(n + r->cycles_skipped);
 	r->applicable[AMB_CHECK_TIMING] = 1;
-	if (r->period_err_p99_s > o->timing_fraction * T)
+	if (r->stalls)
+		/* one late cycle is a jerk of the puppet, whatever the percentiles say */
+		note(r, AMB_CHECK_TIMING, 0,
+		     "%ld stalls; the longest: %.1f ms without a cycle after %.3f s (%.1f periods, "
+		     "allowed %g)",
+		     r->stalls, r->longest_gap_s * 1e3, r->longest_gap_at_s, r->longest_gap_s / T,
+		     o->stall_periods);
+	else if (r->period_err_p99_s > o->timing_fraction * T)
 		note(r, AMB_CHECK_TIMING, 0,
 		     "period error p99 %.3f ms exceeds %.3f ms (%.0f %% of the %.3f ms period)",
 		     r->period_err_p99_s * 1e3, o->timing_fraction * T * 1e3,
@@ -242,33 +284,108 @@ static int is_fault(int kind)
 	       kind == AMB_EV_FAULT_BUS;
 }
 
-static void check_events(struct amb_check_report *r, const struct amb_recording *rec,
-			 const struct amb_check_opts *o)
+static int servo_of(const struct amb_check_report *r, int id)
+{
+	for (int i = 0; i < r->n_servos; i++)
+		if (r->servo[i].id == id)
+			return i;
+	return -1;
+}
+
+/* Is t inside a parameter change: from the change to a quarter second past its ramp? */
+static int in_change(const struct amb_recording *rec, double t)
 {
 	for (int e = 0; e < rec->n_events; e++) {
 		const struct amb_event *ev = &rec->events[e];
-		if (is_clamp(ev->kind))
-			r->clamp_events++;
-		if (is_fault(ev->kind))
-			r->fault_events++;
 		if (ev->kind != AMB_EV_PARAM)
 			continue;
 		const char *slash = strchr(ev->detail, '/');
 		double ramp = slash ? atof(slash + 1) : 0.5;
 		if (!isfinite(ramp) || ramp < 0)
 			ramp = 0.5;
-		r->param_changes++;
-		/* A change must not need the limiter: the gait itself stays smooth. */
-		for (int k = 0; k < rec->n_events; k++) {
-			const struct amb_event *c = &rec->events[k];
-			if (is_clamp(c->kind) && c->t_s >= ev->t_s - 1e-9 &&
-			    c->t_s <= ev->t_s + ramp + 0.25)
-				r->clamps_in_changes++;
+		if (t >= ev->t_s - 1e-9 && t <= ev->t_s + ramp + 0.25)
+			return 1;
+	}
+	return 0;
+}
+
+/*
+ * Did the goals of column c run at a limit up to row k, as the limiter makes
+ * them when it acts? The mean step (or change of step) over n cycles carries
+ * at most 1/n (2/n) ticks of rounding; n is chosen so that rounding alone
+ * cannot come within a quarter of the limit. 1: velocity, 2: acceleration.
+ */
+static int at_limit(const struct amb_recording *rec, int c, long k, double v_raw, double a_raw)
+{
+	int nv = v_raw > 0 ? (int)ceil(4 / v_raw) : 0, na = a_raw > 0 ? (int)ceil(8 / a_raw) : 0;
+	if (nv >= 1 && nv <= 25 && k >= nv &&
+	    fabs(G(rec, k, c) - G(rec, k - nv, c)) / nv >= v_raw - 1.0 / nv)
+		return 1;
+	if (na >= 1 && na <= 25 && k > na &&
+	    fabs((G(rec, k, c) - G(rec, k - 1, c)) - (G(rec, k - na, c) - G(rec, k - na - 1, c))) /
+		    na >=
+		a_raw - 2.0 / na)
+		return 2;
+	return 0;
+}
+
+/* A fault the loop reported for servo id (or the whole bus) by time t. */
+static int fault_reported(const struct amb_recording *rec, int id, double t)
+{
+	for (int e = 0; e < rec->n_events; e++) {
+		const struct amb_event *ev = &rec->events[e];
+		if (ev->t_s <= t && ((is_fault(ev->kind) && ev->servo_id == id) ||
+				     ev->kind == AMB_EV_FAULT_BUS))
+			return 1;
+	}
+	return 0;
+}
+
+static void check_continuity(struct amb_check_report *r, const struct amb_recording *rec,
+			     const int *col)
+{
+	int first_servo = -1, kind = 0;
+	double first_t = NAN;
+	r->fault_at_s = NAN;
+	for (int e = 0; e < rec->n_events; e++) {
+		const struct amb_event *ev = &rec->events[e];
+		if ((is_fault(ev->kind) || ev->kind == AMB_EV_FAULT_POLICY) && isnan(r->fault_at_s))
+			r->fault_at_s = ev->t_s;
+		r->param_changes += ev->kind == AMB_EV_PARAM;
+	}
+	for (int e = 0; e < rec->n_events; e++) {
+		const struct amb_event *ev = &rec->events[e];
+		if (!is_clamp(ev->kind))
+			continue;
+		r->clamp_events++;
+		if (!in_change(rec, ev->t_s))
+			continue; /* the limiter at work, not a jump of the gait */
+		/* after a fault the policy brakes the servos: its clamps are no jump */
+		if (!isnan(r->fault_at_s) && ev->t_s >= r->fault_at_s - 1e-9)
+			r->braking_clamps++;
+		else
+			r->clamps_in_changes++;
+	}
+	/* The positions tell it too, should the loop have failed to report a clamp. */
+	for (long k = 1; r->param_changes && k < rec->n_rows; k++) {
+		double t = rec->t_s[k];
+		if ((!isnan(r->fault_at_s) && t >= r->fault_at_s - 1e-9) || !in_change(rec, t))
+			continue;
+		for (int i = 0; i < r->n_servos; i++) {
+			const struct amb_check_servo *s = &r->servo[i];
+			int how = at_limit(rec, col[i], k, s->step_limit - 1, s->accel_limit - 2);
+			if (!how)
+				continue;
+			if (!r->limit_cycles_in_changes++) {
+				first_servo = i;
+				first_t = t;
+				kind = how;
+			}
+			first_violation(&r->servo[i], t);
 		}
 	}
 	if (!rec->has_events) {
 		note(r, AMB_CHECK_CONTINUITY, 1, "no events file: parameter changes unknown");
-		note(r, AMB_CHECK_FAULTS, 1, "no events file: faults unknown");
 		return;
 	}
 	r->applicable[AMB_CHECK_CONTINUITY] = r->param_changes > 0;
@@ -276,51 +393,250 @@ static void check_events(struct amb_check_report *r, const struct amb_recording 
 		note(r, AMB_CHECK_CONTINUITY, 0,
 		     "%ld limiter clamps during %d parameter changes: the gait jumped",
 		     r->clamps_in_changes, r->param_changes);
+	else if (r->limit_cycles_in_changes)
+		note(r, AMB_CHECK_CONTINUITY, 0,
+		     "%s ran at its %s limit at %.3f s during a parameter change, though no clamp "
+		     "was recorded: the gait jumped",
+		     r->servo[first_servo].label, kind == 1 ? "velocity" : "acceleration", first_t);
+	else if (r->braking_clamps)
+		note(r, AMB_CHECK_CONTINUITY, 1,
+		     "%d parameter changes; %ld clamps in them came from the fault policy braking "
+		     "after %.3f s, not from the gait",
+		     r->param_changes, r->braking_clamps, r->fault_at_s);
 	else
 		note(r, AMB_CHECK_CONTINUITY, 1, "%d parameter changes, no clamps during them",
 		     r->param_changes);
-	r->applicable[AMB_CHECK_FAULTS] = !o->allow_faults;
-	if (r->fault_events && !o->allow_faults)
+}
+
+static void check_faults(struct amb_check_report *r, const struct amb_recording *rec,
+			 const int *col, const struct amb_check_opts *o)
+{
+	int silent = -1;
+	double silent_t = NAN;
+	for (int e = 0; e < rec->n_events; e++)
+		r->fault_events += is_fault(rec->events[e].kind);
+	/* A servo without a reply, read after read, is a fault whether reported or not. */
+	for (int i = 0; i < r->n_servos; i++) {
+		struct amb_check_servo *s = &r->servo[i];
+		long run = 0;
+		double from = 0;
+		for (long k = 0; k < rec->n_rows; k++) {
+			int read = 0;
+			for (int j = 0; j < r->n_servos && !read; j++)
+				read = !isnan(P(rec, k, col[j]));
+			if (!read)
+				continue; /* a cycle without a read (read_every) */
+			if (!isnan(P(rec, k, col[i]))) {
+				run = 0;
+				continue;
+			}
+			if (!run++)
+				from = rec->t_s[k];
+			if (run > s->missed_reads)
+				s->missed_reads = run;
+			if (run == AMB_CHECK_MISSES &&
+			    !fault_reported(rec, s->id, rec->t_s[k] + 2 * r->period_s)) {
+				if (!r->silent_servos++) {
+					silent = i;
+					silent_t = from;
+				}
+				first_violation(s, from);
+			}
+		}
+	}
+	r->applicable[AMB_CHECK_FAULTS] = 1;
+	if (r->silent_servos)
+		note(r, AMB_CHECK_FAULTS, 0,
+		     "%s gave no reply to %d reads in a row from %.3f s, and %s", r->servo[silent].label,
+		     AMB_CHECK_MISSES, silent_t,
+		     rec->has_events ? "the loop recorded no fault" : "there is no events file");
+	else if (!rec->has_events) {
+		r->applicable[AMB_CHECK_FAULTS] = 0;
+		note(r, AMB_CHECK_FAULTS, 1, "no events file: only the replies were judged");
+	} else if (r->fault_events && !o->allow_faults)
 		note(r, AMB_CHECK_FAULTS, 0, "%ld servo faults recorded", r->fault_events);
 	else
 		note(r, AMB_CHECK_FAULTS, 1, "%ld servo faults recorded%s", r->fault_events,
 		     o->allow_faults ? " (allowed)" : "");
 }
 
+static const struct amb_event *first_event(const struct amb_recording *rec, int kind)
+{
+	for (int e = 0; e < rec->n_events; e++)
+		if (rec->events[e].kind == kind)
+			return &rec->events[e];
+	return NULL;
+}
+
+/*
+ * The soft start: the first goals leave the positions read before torque on
+ * (their own events), move within the soft-start fraction of the limits and
+ * arrive in the time the loop planned.
+ */
 static void check_soft_start(struct amb_check_report *r, const struct amb_recording *rec,
 			     const int *col)
 {
-	int worst = -1, missing = 0, has_event = 0;
+	const struct amb_event *ss = first_event(rec, AMB_EV_SOFT_START);
+	const struct amb_event *gs = first_event(rec, AMB_EV_GAIT_START);
+	double T = r->period_s, end, cut = INFINITY;
+	double soft_t = 0, soft_v = 0;
+	int missing = 0, worst = -1, why = 0;
 	if (rec->n_rows < 1) {
 		note(r, AMB_CHECK_SOFT_START, 1, "no rows");
 		return;
 	}
 	r->applicable[AMB_CHECK_SOFT_START] = 1;
-	for (int e = 0; e < rec->n_events; e++)
-		has_event |= rec->events[e].kind == AMB_EV_SOFT_START;
+	if (rec->has_events && !ss) {
+		note(r, AMB_CHECK_SOFT_START, 0, "no soft-start event recorded");
+		return;
+	}
+	for (int i = 0; i < r->n_servos; i++)
+		r->servo[i].start_ticks = NAN;
+	if (rec->has_events) {
+		for (int e = 0; e < rec->n_events; e++) {
+			const struct amb_event *ev = &rec->events[e];
+			int i = ev->kind == AMB_EV_START_POSITION ? servo_of(r, ev->servo_id) : -1;
+			if (i >= 0 && isnan(r->servo[i].start_ticks))
+				r->servo[i].start_ticks = ev->value;
+		}
+	} else {
+		/* no events: the first row is all there is of the start pose */
+		for (int i = 0; i < r->n_servos; i++)
+			r->servo[i].start_ticks = P(rec, 0, col[i]);
+	}
+	for (int i = 0; i < r->n_servos; i++)
+		missing += isnan(r->servo[i].start_ticks);
+	if (missing) {
+		note(r, AMB_CHECK_SOFT_START, 0,
+		     "%d servos have no position recorded from before torque on", missing);
+		return;
+	}
+	/* The move ends when the gait starts, or when it is cut short by a stop or a fault. */
+	end = gs ? gs->t_s : ss ? ss->t_s + ss->value : rec->t_s[0];
+	for (int e = 0; e < rec->n_events; e++) {
+		int k = rec->events[e].kind;
+		if (k == AMB_EV_SOFT_STOP || k == AMB_EV_ABORT || k == AMB_EV_FAULT_POLICY ||
+		    is_fault(k))
+			cut = fmin(cut, rec->events[e].t_s);
+	}
+	if (ss && gs && gs->t_s > ss->t_s + ss->value + 2 * T + 1e-9) {
+		note(r, AMB_CHECK_SOFT_START, 0,
+		     "the soft start took %.3f s, %.3f s were planned", gs->t_s - ss->t_s,
+		     ss->value);
+		return;
+	}
 	for (int i = 0; i < r->n_servos; i++) {
 		struct amb_check_servo *s = &r->servo[i];
-		double p = P(rec, 0, col[i]);
-		if (isnan(p)) {
-			missing++;
-			continue;
+		double prev = s->start_ticks, prev_step = 0, last = s->start_ticks;
+		long k;
+		s->soft_step_limit = SOFT_FRACTION * (s->step_limit - 1) + 1;
+		s->soft_accel_limit = SOFT_FRACTION * (s->accel_limit - 2) + 2;
+		s->soft_max_step = s->soft_max_accel = 0;
+		s->start_gap = fabs(G(rec, 0, col[i]) - s->start_ticks);
+		for (k = 0; k < rec->n_rows && rec->t_s[k] <= end + 1e-9 && rec->t_s[k] < cut - 1e-9;
+		     k++)
+			last = G(rec, k, col[i]);
+		/* the servo was at rest where it was read: from there, within the soft limits */
+		for (long j = 0; j < k; j++) {
+			double g = G(rec, j, col[i]), step = g - prev;
+			int bad = 0;
+			s->soft_max_step = fmax(s->soft_max_step, fabs(step));
+			s->soft_max_accel = fmax(s->soft_max_accel, fabs(step - prev_step));
+			if (fabs(step) > s->soft_step_limit + 1e-9)
+				bad = 1;
+			else if (fabs(step - prev_step) > s->soft_accel_limit + 1e-9)
+				bad = 2;
+			else if (step * (last - s->start_ticks) < -1 - 1e-9)
+				bad = 3; /* a smooth move does not turn back */
+			if (bad) {
+				first_violation(s, rec->t_s[j]);
+				if (worst < 0) {
+					worst = i;
+					why = bad;
+					soft_t = rec->t_s[j];
+					soft_v = bad == 2 ? fabs(step - prev_step) : fabs(step);
+				}
+			}
+			prev = g;
+			prev_step = step;
 		}
-		s->start_gap = fabs(G(rec, 0, col[i]) - p);
-		if (s->start_gap > s->step_limit + 1 &&
-		    (worst < 0 || s->start_gap > r->servo[worst].start_gap))
-			worst = i;
 	}
-	if (missing)
-		note(r, AMB_CHECK_SOFT_START, 0,
-		     "%d servos have no present position in the first row", missing);
-	else if (worst >= 0)
-		note(r, AMB_CHECK_SOFT_START, 0,
-		     "%s's first goal is %.0f ticks from where it was (one step allows %.0f)",
-		     r->servo[worst].label, r->servo[worst].start_gap, r->servo[worst].step_limit);
-	else if (rec->has_events && !has_event)
-		note(r, AMB_CHECK_SOFT_START, 0, "no soft-start event recorded");
+	if (worst >= 0) {
+		const struct amb_check_servo *s = &r->servo[worst];
+		if (why == 1)
+			note(r, AMB_CHECK_SOFT_START, 0,
+			     "%s steps %.0f ticks at %.3f s in the soft start from %.0f (soft limit "
+			     "%.1f)",
+			     s->label, soft_v, soft_t, s->start_ticks,
+			     s->soft_step_limit);
+		else if (why == 2)
+			note(r, AMB_CHECK_SOFT_START, 0,
+			     "%s changes its step by %.0f ticks at %.3f s in the soft start from %.0f "
+			     "(soft limit %.1f)",
+			     s->label, soft_v, soft_t, s->start_ticks,
+			     s->soft_accel_limit);
+		else
+			note(r, AMB_CHECK_SOFT_START, 0,
+			     "%s turns back at %.3f s in the soft start from %.0f", s->label,
+			     soft_t, s->start_ticks);
+		return;
+	}
+	if (!rec->has_events)
+		note(r, AMB_CHECK_SOFT_START, 1,
+		     "the first goals leave the first row's positions within the soft limits (no "
+		     "events file)");
 	else
-		note(r, AMB_CHECK_SOFT_START, 1, "the first goals start from the present pose");
+		note(r, AMB_CHECK_SOFT_START, 1,
+		     "the first goals leave the positions read before torque on within the soft "
+		     "limits, in %.3f s",
+		     gs ? gs->t_s - ss->t_s : ss->value);
+}
+
+/* Events that tell of the host or the bus, not of the run: not compared. */
+static int compared_event(int kind)
+{
+	return kind != AMB_EV_OVERRUN && kind != AMB_EV_DROPPED && kind != AMB_EV_REAL_TIME &&
+	       kind != AMB_EV_RETRY;
+}
+
+static int next_compared(const struct amb_recording *rec, int e)
+{
+	while (e < rec->n_events && !compared_event(rec->events[e].kind))
+		e++;
+	return e;
+}
+
+/* 0: the events agree; else a note on the first difference. */
+static int compare_events(struct amb_check_report *r, const struct amb_recording *rec,
+			  const struct amb_recording *ref, double tol, char *why, size_t cap)
+{
+	int a = next_compared(rec, 0), b = next_compared(ref, 0), n = 0;
+	r->ref_event_dev_s = 0;
+	while (a < rec->n_events && b < ref->n_events) {
+		const struct amb_event *x = &rec->events[a], *y = &ref->events[b];
+		double dt = fabs(x->t_s - y->t_s);
+		n++;
+		if (x->kind != y->kind || x->servo_id != y->servo_id || !(dt <= tol)) {
+			snprintf(why, cap, "event %d is %s (servo %d) at %.3f s, the reference has %s "
+				 "(servo %d) at %.3f s",
+				 n, amb_event_kind_name(x->kind), x->servo_id, x->t_s,
+				 amb_event_kind_name(y->kind), y->servo_id, y->t_s);
+			r->ref_events_compared = n;
+			return 1;
+		}
+		r->ref_event_dev_s = fmax(r->ref_event_dev_s, dt);
+		a = next_compared(rec, a + 1);
+		b = next_compared(ref, b + 1);
+	}
+	r->ref_events_compared = n;
+	if (a < rec->n_events || b < ref->n_events) {
+		const struct amb_event *x = a < rec->n_events ? &rec->events[a] : &ref->events[b];
+		snprintf(why, cap, "event %d (%s at %.3f s) is only in the %s", n + 1,
+			 amb_event_kind_name(x->kind), x->t_s,
+			 a < rec->n_events ? "recording" : "reference");
+		return 1;
+	}
+	return 0;
 }
 
 static void check_reference(struct amb_check_report *r, const struct amb_recording *rec,
@@ -328,9 +644,12 @@ static void check_reference(struct amb_check_report *r, const struct amb_recordi
 			    const struct amb_check_opts *o)
 {
 	long rows = rec->n_rows < ref->n_rows ? rec->n_rows : ref->n_rows;
-	int worst = -1, unmatched = 0;
+	int worst = -1, worst_p = -1, unmatched = 0;
+	double tol_s = o->event_tolerance_s > 0 ? o->event_tolerance_s : 2 * r->period_s;
+	char why[sizeof r->note[0]] = "";
 	r->applicable[AMB_CHECK_REFERENCE] = 1;
 	r->ref_rows = ref->n_rows;
+	r->ref_events = ref->n_events;
 	for (int i = 0; i < r->n_servos; i++) {
 		struct amb_check_servo *s = &r->servo[i];
 		int c = amb_recording_column(ref, s->label);
@@ -341,17 +660,24 @@ static void check_reference(struct amb_check_report *r, const struct amb_recordi
 		}
 		for (long k = 0; k < rows; k++) {
 			double e = fabs(G(rec, k, col[i]) - G(ref, k, c));
+			double p = P(rec, k, col[i]), q = P(ref, k, c);
 			if (e > o->tolerance_ticks)
 				first_violation(s, rec->t_s[k]);
 			dg = fmax(dg, e);
-			double p = P(rec, k, col[i]), q = P(ref, k, c);
-			if (!isnan(p) && !isnan(q))
-				dp = fmax(dp, fabs(p - q));
+			if (isnan(p) != isnan(q))
+				e = INFINITY; /* one answered, the other did not */
+			else
+				e = isnan(p) ? 0 : fabs(p - q);
+			if (e > o->present_tolerance_ticks)
+				first_violation(s, rec->t_s[k]);
+			dp = fmax(dp, e);
 		}
 		s->ref_goal_dev = dg;
 		s->ref_present_dev = dp;
 		if (worst < 0 || dg > r->servo[worst].ref_goal_dev)
 			worst = i;
+		if (worst_p < 0 || dp > r->servo[worst_p].ref_present_dev)
+			worst_p = i;
 	}
 	if (unmatched)
 		note(r, AMB_CHECK_REFERENCE, 0, "%d servos are missing from the reference",
@@ -361,13 +687,32 @@ static void check_reference(struct amb_check_report *r, const struct amb_recordi
 		     ref->n_rows);
 	else if (worst >= 0 && r->servo[worst].ref_goal_dev > o->tolerance_ticks)
 		note(r, AMB_CHECK_REFERENCE, 0,
-		     "%s deviates from the reference by %.0f ticks (allowed %.0f)",
+		     "%s's goal deviates from the reference by %.0f ticks (allowed %.0f)",
 		     r->servo[worst].label, r->servo[worst].ref_goal_dev, o->tolerance_ticks);
+	else if (worst_p >= 0 && r->servo[worst_p].ref_present_dev > o->present_tolerance_ticks) {
+		if (isinf(r->servo[worst_p].ref_present_dev))
+			note(r, AMB_CHECK_REFERENCE, 0,
+			     "%s answered where the reference has no reply, or the other way round",
+			     r->servo[worst_p].label);
+		else
+			note(r, AMB_CHECK_REFERENCE, 0,
+			     "%s's present position deviates from the reference by %.0f ticks "
+			     "(allowed %.0f)",
+			     r->servo[worst_p].label, r->servo[worst_p].ref_present_dev,
+			     o->present_tolerance_ticks);
+	} else if (rec->has_events != ref->has_events)
+		note(r, AMB_CHECK_REFERENCE, 0, "only the %s has an events file",
+		     rec->has_events ? "recording" : "reference");
+	else if (rec->has_events && compare_events(r, rec, ref, tol_s, why, sizeof why))
+		note(r, AMB_CHECK_REFERENCE, 0, "%s", why);
 	else
 		note(r, AMB_CHECK_REFERENCE, 1,
-		     "largest goal deviation from the reference %.0f ticks (%s)",
+		     "largest deviation from the reference: goal %.0f ticks (%s), present %.0f "
+		     "ticks, %d events within %.3f s",
 		     worst >= 0 ? r->servo[worst].ref_goal_dev : 0.0,
-		     worst >= 0 ? r->servo[worst].label : "-");
+		     worst >= 0 ? r->servo[worst].label : "-",
+		     worst_p >= 0 ? r->servo[worst_p].ref_present_dev : 0.0,
+		     r->ref_events_compared, r->ref_event_dev_s);
 }
 
 int amb_check_run(const struct amb_puppet *p, const struct amb_recording *rec,
@@ -377,6 +722,7 @@ int amb_check_run(const struct amb_puppet *p, const struct amb_recording *rec,
 	int col[AMB_PUPPET_MAX_SERVOS];
 	double T;
 	memset(r, 0, sizeof *r);
+	r->longest_gap_s = r->longest_gap_at_s = r->fault_at_s = NAN;
 	for (int k = 0; k < AMB_CHECKS; k++) {
 		r->pass[k] = 1;
 		snprintf(r->note[k], sizeof r->note[k], "not judged");
@@ -407,7 +753,9 @@ int amb_check_run(const struct amb_puppet *p, const struct amb_recording *rec,
 		/* whole-tick goals: rounding adds up to one tick per step, two per change */
 		s->step_limit = ps->vmax_ticks * T + 1;
 		s->accel_limit = ps->amax_ticks * T * T + 2;
-		s->track_max = s->track_rms = s->start_gap = NAN;
+		s->track_max = s->track_rms = s->start_gap = s->start_ticks = NAN;
+		s->soft_max_step = s->soft_step_limit = s->soft_max_accel = s->soft_accel_limit =
+		    NAN;
 		s->ref_goal_dev = s->ref_present_dev = NAN;
 		s->first_violation_t = NAN;
 	}
@@ -420,7 +768,8 @@ int amb_check_run(const struct amb_puppet *p, const struct amb_recording *rec,
 	check_limits(r, rec, col);
 	check_timing(r, rec, o);
 	check_tracking(r, rec, col, o);
-	check_events(r, rec, o);
+	check_continuity(r, rec, col);
+	check_faults(r, rec, col, o);
 	check_soft_start(r, rec, col);
 	if (ref)
 		check_reference(r, rec, col, ref, o);

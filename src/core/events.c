@@ -25,6 +25,8 @@ static const char *const kind_names[AMB_EV_KINDS] = {
     [AMB_EV_RETRY] = "retry",
     [AMB_EV_OVERRUN] = "overrun",
     [AMB_EV_DROPPED] = "dropped",
+    [AMB_EV_START_POSITION] = "start-position",
+    [AMB_EV_REAL_TIME] = "real-time",
 };
 
 const char *amb_event_kind_name(int kind)

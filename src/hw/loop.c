@@ -210,6 +210,9 @@ int amb_loop_begin(struct amb_loop *l, struct amb_diag *d)
 		char detail[96]; /* the ring keeps what fits */
 		snprintf(detail, sizeof detail, "servos=%d read_every=%d", l->n, l->read_every);
 		note(l, -1, AMB_EV_START, 1.0 / l->dt, detail);
+		/* Its own record, so a check can see the first goals leave from here. */
+		for (int i = 0; i < l->n; i++)
+			note(l, i, AMB_EV_START_POSITION, l->present[i], NULL);
 		note(l, -1, AMB_EV_SOFT_START, l->move_T, "to the first pose");
 	}
 	l->state = AMB_LOOP_SOFT_START;
@@ -539,6 +542,8 @@ int amb_loop_run(struct amb_loop *l, amb_loop_hook_fn hook, void *ctx,
 	long period_ns = lround(l->dt * 1e9);
 	struct amb_loop_timing tm = {.period_s = l->dt};
 	double t = 0;
+	/* Times from here on are measured, not k periods: say so to the checker. */
+	amb_event_push(l->ring, 0, -1, AMB_EV_REAL_TIME, l->dt, "monotonic clock");
 	/* Begin was the row at time 0; cycle k runs at k periods after it. */
 	while (l->state != AMB_LOOP_DONE && l->state != AMB_LOOP_IDLE) {
 		ts_add(&next, period_ns);
