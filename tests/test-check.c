@@ -55,6 +55,9 @@ static void make_good(struct sample *s)
 	snprintf(s->events, sizeof s->events,
 		 "t_s,servo_id,label,kind,value,detail\n"
 		 "0.000000,-1,,start,100.000000,servos=2\n"
+		 "0.000000,1,lf.elbow,start-position,2048.000000,\n"
+		 "0.000000,2,rf.elbow,start-position,2048.000000,\n"
+		 "0.000000,-1,,real-time,0.010000,monotonic clock\n"
 		 "0.000000,-1,,soft-start,0.000000,\n"
 		 "0.000000,-1,,gait-start,0.000000,\n"
 		 "1.500000,-1,,param,0.000000,gait=trot/0.5\n"
@@ -187,15 +190,16 @@ static void acceleration_kink_fails(void **state)
 {
 	(void)state;
 	make_good(&s);
-	/* a 6-tick kink: well within the step limit, beyond 4.3 ticks per cycle^2 */
-	for (int k = 200; k < ROWS; k++)
+	/* a 6-tick kink: well within the step limit, beyond 4.3 ticks per cycle^2 (away
+	 * from the change at 1.5 s, where it would be a jump of the gait too) */
+	for (int k = 300; k < ROWS; k++)
 		s.goal[k][0] += 6;
 	for (int k = 0; k < ROWS; k++)
 		s.present[k][0] = s.goal[k > 2 ? k - 2 : 0][0];
 	s.present[0][0] = 2048;
 	assert_int_equal(judge(&s, NULL, &r), 1);
 	expect_only(&r, AMB_CHECK_ACCEL);
-	assert_true(fabs(r.servo[0].first_violation_t - s.t[200]) < 1e-9);
+	assert_true(fabs(r.servo[0].first_violation_t - s.t[300]) < 1e-9);
 }
 
 static void late_cycles_fail_timing(void **state)
@@ -253,15 +257,21 @@ static void clamp_during_change_fails_continuity(void **state)
 
 static void start_away_from_present_fails(void **state)
 {
+	char *p;
 	(void)state;
 	make_good(&s);
-	s.present[0][1] = 1900; /* the servo was elsewhere, the first goal ignores it */
+	/* the servo was elsewhere before torque on; the first goal ignores it */
+	p = strstr(s.events, "2,rf.elbow,start-position,2048");
+	memcpy(p + strlen("2,rf.elbow,start-position,"), "1900", 4);
 	assert_int_equal(judge(&s, NULL, &r), 1);
 	expect_only(&r, AMB_CHECK_SOFT_START);
+	assert_non_null(strstr(r.note[AMB_CHECK_SOFT_START], "rf.elbow steps 148 ticks"));
 	make_good(&s);
-	s.present_ok[0][0] = 0;
+	p = strstr(s.events, "0.000000,1,lf.elbow,start-position");
+	memmove(p, strchr(p, '\n') + 1, strlen(strchr(p, '\n') + 1) + 1);
 	assert_int_equal(judge(&s, NULL, &r), 1);
-	assert_false(r.pass[AMB_CHECK_SOFT_START]);
+	expect_only(&r, AMB_CHECK_SOFT_START);
+	assert_non_null(strstr(r.note[AMB_CHECK_SOFT_START], "1 servos have no position"));
 	make_good(&s);
 	memmove(strstr(s.events, "0.000000,-1,,soft-start"),
 		strstr(s.events, "0.000000,-1,,gait-start"),

@@ -17,10 +17,11 @@ static void help(void)
 {
 	printf("usage: ambler check RECORDING --puppet PUPPET [OPTIONS]\n\n"
 	       "Judge a recording of 'ambler run': every goal inside the calibrated range,\n"
-	       "every step within the velocity and acceleration limits, cycle timing,\n"
-	       "tracking of goal by present position, continuity through parameter changes,\n"
-	       "soft start from the present pose, no faults; and, with --against, the\n"
-	       "largest deviation per servo from a reference recording.\n"
+	       "every step within the velocity and acceleration limits, cycle timing and\n"
+	       "stalls (of real-time runs), tracking of goal by present position, continuity\n"
+	       "through parameter changes, a soft start from the positions read before torque\n"
+	       "on, no faults; and, with --against, goals, present positions and events as\n"
+	       "in a reference recording. See docs/recording.md for what each judges.\n"
 	       "Exit status 0 only when everything holds, 1 when a check fails.\n\n"
 	       "  --puppet FILE         the puppet the recording was made with (required)\n"
 	       "  --events FILE         events file (default: RECORDING with .events.csv)\n"
@@ -28,10 +29,14 @@ static void help(void)
 	       "  --tolerance TICKS     allowed goal deviation from the reference (default 2)\n"
 	       "  --tracking TICKS      allowed tracking error after the response delay (80)\n"
 	       "  --timing FRACTION     allowed p99 period error, fraction of the period (0.25)\n"
+	       "  --stall PERIODS       longest allowed gap between cycles, periods (2)\n"
+	       "  --present-tolerance TICKS  allowed present deviation from the reference (2)\n"
+	       "  --event-tolerance S   allowed event time deviation from the reference\n"
+	       "                        (default: two periods)\n"
 	       "  --rate HZ             control rate (default: from the recording's events)\n"
 	       "  --allow-faults        recorded servo faults do not fail the check\n"
-	       "  --no-events           judge a recording that has no events file (faults,\n"
-	       "                        clamps and changes then go unjudged)\n"
+	       "  --no-events           judge a recording that has no events file (timing,\n"
+	       "                        recorded faults, clamps and changes then go unjudged)\n"
 	       "  --json                print the report as JSON\n"
 	       "  --plot FILE.svg       draw commanded (solid) and present (dashed) positions\n"
 	       "  --plot-servos A,B,..  servos to draw (default: the first four)\n"
@@ -78,13 +83,24 @@ static void print_json(const struct amb_check_report *r)
 	json_num("period_err_p99_s", r->period_err_p99_s, 1);
 	json_num("period_err_max_s", r->period_err_max_s, 1);
 	json_num("drift_s", r->drift_s, 1);
+	printf("\n  \"real_time\": %s, ", r->real_time ? "true" : "false");
+	json_num("stalls", (double)r->stalls, 1);
+	json_num("longest_gap_s", r->longest_gap_s, 1);
+	json_num("longest_gap_at_s", r->longest_gap_at_s, 1);
 	printf("\n  ");
 	json_num("overruns", (double)r->overruns, 1);
 	json_num("lag_cycles", r->lag_cycles, 1);
 	json_num("param_changes", r->param_changes, 1);
 	json_num("clamp_events", (double)r->clamp_events, 1);
 	json_num("clamps_in_changes", (double)r->clamps_in_changes, 1);
-	json_num("fault_events", (double)r->fault_events, 0);
+	json_num("fault_events", (double)r->fault_events, 1);
+	printf("\n  ");
+	json_num("limit_cycles_in_changes", (double)r->limit_cycles_in_changes, 1);
+	json_num("braking_clamps", (double)r->braking_clamps, 1);
+	json_num("fault_at_s", r->fault_at_s, 1);
+	json_num("silent_servos", r->silent_servos, 1);
+	json_num("ref_events_compared", r->ref_events_compared, 1);
+	json_num("ref_event_dev_s", r->ref_event_dev_s, 0);
 	printf(",\n  \"servos\": [\n");
 	for (int i = 0; i < r->n_servos; i++) {
 		const struct amb_check_servo *s = &r->servo[i];
@@ -106,6 +122,12 @@ static void print_json(const struct amb_check_report *r)
 		json_num("track_max", s->track_max, 1);
 		json_num("track_rms", s->track_rms, 1);
 		json_num("start_gap", s->start_gap, 1);
+		json_num("start_ticks", s->start_ticks, 1);
+		json_num("soft_max_step", s->soft_max_step, 1);
+		json_num("soft_step_limit", s->soft_step_limit, 1);
+		json_num("soft_max_accel", s->soft_max_accel, 1);
+		json_num("soft_accel_limit", s->soft_accel_limit, 1);
+		json_num("missed_reads", (double)s->missed_reads, 1);
 		json_num("ref_goal_dev", s->ref_goal_dev, 1);
 		json_num("ref_present_dev", s->ref_present_dev, 1);
 		json_num("first_violation_t", s->first_violation_t, 0);
@@ -222,6 +244,9 @@ int cmd_check(int argc, char **argv)
 	    {"tolerance", required_argument, NULL, 't'},
 	    {"tracking", required_argument, NULL, 'T'},
 	    {"timing", required_argument, NULL, 'm'},
+	    {"stall", required_argument, NULL, 's'},
+	    {"present-tolerance", required_argument, NULL, 'Q'},
+	    {"event-tolerance", required_argument, NULL, 'V'},
 	    {"rate", required_argument, NULL, 'r'},
 	    {"allow-faults", no_argument, NULL, 'f'},
 	    {"no-events", no_argument, NULL, 'E'},
@@ -269,6 +294,21 @@ int cmd_check(int argc, char **argv)
 			if (cli_parse_double(optarg, &o.timing_fraction) < 0 ||
 			    !(o.timing_fraction > 0))
 				return cli_usage_error("--timing: expected a fraction > 0");
+			break;
+		case 's':
+			if (cli_parse_double(optarg, &o.stall_periods) < 0 ||
+			    !(o.stall_periods >= 1))
+				return cli_usage_error("--stall: expected periods >= 1");
+			break;
+		case 'Q':
+			if (cli_parse_double(optarg, &o.present_tolerance_ticks) < 0 ||
+			    o.present_tolerance_ticks < 0)
+				return cli_usage_error("--present-tolerance: expected ticks >= 0");
+			break;
+		case 'V':
+			if (cli_parse_double(optarg, &o.event_tolerance_s) < 0 ||
+			    !(o.event_tolerance_s > 0))
+				return cli_usage_error("--event-tolerance: expected seconds > 0");
 			break;
 		case 'r':
 			if (cli_parse_double(optarg, &o.rate_hz) < 0 || !(o.rate_hz > 0))
