@@ -310,23 +310,39 @@ static int in_change(const struct amb_recording *rec, double t)
 }
 
 /*
- * Did the goals of column c run at a limit up to row k, as the limiter makes
+ * Did the goals of column c run at a limit at row k, as the limiter makes
  * them when it acts? The mean step (or change of step) over n cycles carries
  * at most 1/n (2/n) ticks of rounding; n is chosen so that rounding alone
- * cannot come within a quarter of the limit. 1: velocity, 2: acceleration.
+ * cannot come within a quarter of the limit. Beyond the limit plus rounding
+ * is no clamp (the velocity and acceleration checks judge that).
  */
-static int at_limit(const struct amb_recording *rec, int c, long k, double v_raw, double a_raw)
+static int at_limit_once(const struct amb_recording *rec, int c, long k, double v_raw,
+			 double a_raw)
 {
 	int nv = v_raw > 0 ? (int)ceil(4 / v_raw) : 0, na = a_raw > 0 ? (int)ceil(8 / a_raw) : 0;
-	if (nv >= 1 && nv <= 25 && k >= nv &&
-	    fabs(G(rec, k, c) - G(rec, k - nv, c)) / nv >= v_raw - 1.0 / nv)
-		return 1;
-	if (na >= 1 && na <= 25 && k > na &&
-	    fabs((G(rec, k, c) - G(rec, k - 1, c)) - (G(rec, k - na, c) - G(rec, k - na - 1, c))) /
-		    na >=
-		a_raw - 2.0 / na)
-		return 2;
+	double m;
+	if (nv >= 1 && nv <= 25 && k >= nv) {
+		m = fabs(G(rec, k, c) - G(rec, k - nv, c)) / nv;
+		if (fabs(m - v_raw) <= 1.0 / nv + 1e-9)
+			return 1;
+	}
+	if (na >= 1 && na <= 25 && k > na) {
+		m = fabs((G(rec, k, c) - G(rec, k - 1, c)) - (G(rec, k - na, c) - G(rec, k - na - 1, c))) /
+		    na;
+		if (fabs(m - a_raw) <= 2.0 / na + 1e-9)
+			return 2;
+	}
 	return 0;
+}
+
+/* At a limit for three cycles running: 1 velocity, 2 acceleration, 0 not. */
+static int at_limit(const struct amb_recording *rec, int c, long k, double v_raw, double a_raw)
+{
+	int how = at_limit_once(rec, c, k, v_raw, a_raw);
+	for (long j = k - 1; how && j >= k - 2; j--)
+		if (j < 0 || !at_limit_once(rec, c, j, v_raw, a_raw))
+			how = 0;
+	return how;
 }
 
 /* A fault the loop reported for servo id (or the whole bus) by time t. */
