@@ -7,11 +7,13 @@
 
 #include "ambler/check.h"
 #include "ambler/options.h"
+#include "ambler/safety.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static const char puppet_yaml[] =
     "version: 1\n"
@@ -302,6 +304,462 @@ static void deviation_from_reference_fails(void **state)
 	assert_true(r.servo[0].ref_goal_dev == 0);
 }
 
+
+/*
+ * Recordings of ambler's own, made on the simulated bus, each spoiled in
+ * exactly one way: the check it breaks fails and names the cause, the
+ * others still pass.
+ */
+static struct amb_puppet horse;
+static char plain_csv[400], show_csv[400], jump_csv[400], brake_csv[400];
+static int have_real;
+
+static void make_real(const char *csv, const char *args)
+{
+	char *out = NULL, *err = NULL;
+	int rc = tu_run(&out, &err, "%s run %s/config/horse.yaml %s --no-realtime --quiet --record %s",
+			AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR, args, csv);
+	/* a run with a fault exits 4 */
+	if (rc != 0 && rc != 4)
+		fail_msg("ambler run %s: exit %d\n%s%s", args, rc, out, err);
+	free(out);
+	free(err);
+}
+
+static void need_real(void)
+{
+	static int tried;
+	struct stat st;
+	struct amb_diag d = {0};
+	char path[512], dir[256];
+	const char *env = getenv("AMBLER_DATA_DIR");
+	if (!tried) {
+		tried = 1;
+		snprintf(path, sizeof path, "%s/motions",
+			 env && *env ? env : AMBLER_TEST_SOURCE_DIR "/data");
+		if (stat(path, &st) != 0)
+			return;
+		snprintf(path, sizeof path, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
+		if (amb_puppet_load(path, &horse, &d) < 0)
+			fail_msg("%s:%d: %s", d.file, d.line, d.msg);
+		snprintf(dir, sizeof dir, "%s", tu_tmpdir());
+		snprintf(plain_csv, sizeof plain_csv, "%s/plain.csv", dir);
+		snprintf(show_csv, sizeof show_csv, "%s/show.csv", dir);
+		snprintf(jump_csv, sizeof jump_csv, "%s/jump.csv", dir);
+		snprintf(brake_csv, sizeof brake_csv, "%s/brake.csv", dir);
+		make_real(plain_csv, "--preset trot --duration 5");
+		snprintf(path, sizeof path, "$(cat %s/config/horse.show)", AMBLER_TEST_SOURCE_DIR);
+		make_real(show_csv, path);
+		/* a gait switched at once: the limiter has to catch the jump */
+		make_real(jump_csv, "--preset walk --duration 4 --change 2:gait=run/0");
+		/* a servo falls silent during a change; the others brake to rest */
+		make_real(brake_csv, "--preset walk --duration 5 --change 1.5:weight=50/2 "
+				     "--sim-fault 5:vanish@2.5s");
+		have_real = 1;
+	}
+	if (!have_real)
+		skip(); /* the shipped motion library is not there */
+}
+
+static void load(struct amb_recording *rec, const char *csv)
+{
+	struct amb_diag d = {0};
+	if (amb_recording_load(rec, csv, NULL, &d) < 0)
+		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
+	assert_true(rec->has_events);
+}
+
+static int judge_real(const struct amb_recording *rec, const struct amb_recording *against,
+		      struct amb_check_report *rep)
+{
+	struct amb_check_opts o;
+	struct amb_diag d = {0};
+	int rc;
+	amb_check_defaults(&o);
+	rc = amb_check_run(&horse, rec, against, &o, rep, &d);
+	if (rc < 0)
+		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
+	return rc;
+}
+
+static int col_of(const struct amb_recording *rec, const char *label)
+{
+	int c = amb_recording_column(rec, label);
+	assert_true(c >= 0);
+	return c;
+}
+
+static long row_at(const struct amb_recording *rec, double t)
+{
+	long k = 0;
+	while (k < rec->n_rows && rec->t_s[k] < t - 1e-9)
+		k++;
+	assert_true(k < rec->n_rows);
+	return k;
+}
+
+#define GOAL(rec, k, c) ((rec)->goal[(k) * (rec)->n_servos + (c)])
+#define PRESENT(rec, k, c) ((rec)->present[(k) * (rec)->n_servos + (c)])
+
+static void add_event(struct amb_recording *rec, double t, int id, int kind, double value)
+{
+	struct amb_event *e = realloc(rec->events, (size_t)(rec->n_events + 1) * sizeof *e);
+	assert_non_null(e);
+	rec->events = e;
+	memset(&e[rec->n_events], 0, sizeof *e);
+	e[rec->n_events].t_s = t;
+	e[rec->n_events].servo_id = id;
+	e[rec->n_events].kind = kind;
+	e[rec->n_events].value = value;
+	rec->n_events++;
+}
+
+/* Remove the events of a kind (of servo id, or of any servo for id -2). @return how many. */
+static int drop_events(struct amb_recording *rec, int kind, int id)
+{
+	int n = 0, k = 0;
+	for (int e = 0; e < rec->n_events; e++)
+		if (rec->events[e].kind == kind && (id == -2 || rec->events[e].servo_id == id))
+			n++;
+		else
+			rec->events[k++] = rec->events[e];
+	rec->n_events = k;
+	return n;
+}
+
+static struct amb_event *find_event(struct amb_recording *rec, int kind, int nth)
+{
+	for (int e = 0; e < rec->n_events; e++)
+		if (rec->events[e].kind == kind && nth-- == 0)
+			return &rec->events[e];
+	fail_msg("no %s event", amb_event_kind_name(kind));
+	return NULL;
+}
+
+static void real_recordings_pass(void **state)
+{
+	struct amb_recording rec, golden;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	assert_int_equal(judge_real(&rec, NULL, &r), 0);
+	/* --no-realtime: its times are k periods, so timing is not judged */
+	assert_int_equal(r.applicable[AMB_CHECK_TIMING], 0);
+	assert_non_null(strstr(r.note[AMB_CHECK_TIMING], "not judged"));
+	assert_int_equal(r.real_time, 0);
+	assert_true(r.applicable[AMB_CHECK_SOFT_START]);
+	assert_true(r.servo[0].start_ticks == GOAL(&rec, 0, col_of(&rec, r.servo[0].label)));
+	amb_recording_release(&rec);
+	load(&rec, show_csv);
+	load(&golden, show_csv);
+	assert_int_equal(judge_real(&rec, &golden, &r), 0);
+	assert_int_equal(r.param_changes, 11);
+	assert_true(r.ref_events_compared > 25); /* 16 start positions, 11 changes, ... */
+	assert_true(r.ref_event_dev_s == 0);
+	amb_recording_release(&golden);
+	amb_recording_release(&rec);
+}
+
+/* Shift a servo's whole recording: nothing moves differently, but the range is left. */
+static void real_range_fails(void **state)
+{
+	struct amb_recording rec;
+	int c, i;
+	double by;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	c = col_of(&rec, "lf.elbow");
+	judge_real(&rec, NULL, &r);
+	for (i = 0; strcmp(r.servo[i].label, "lf.elbow"); i++)
+		;
+	by = r.servo[i].hi - r.servo[i].goal_max + 3;
+	for (long k = 0; k < rec.n_rows; k++) {
+		GOAL(&rec, k, c) += by;
+		PRESENT(&rec, k, c) += by;
+	}
+	for (int e = 0; e < rec.n_events; e++)
+		if (rec.events[e].kind == AMB_EV_START_POSITION &&
+		    rec.events[e].servo_id == r.servo[i].id)
+			rec.events[e].value += by;
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_RANGE);
+	assert_non_null(strstr(r.note[AMB_CHECK_RANGE], "lf.elbow"));
+	amb_recording_release(&rec);
+}
+
+/* A smooth bump added where a servo moves fastest: too fast, not too sudden. */
+static void real_velocity_fails(void **state)
+{
+	struct amb_recording rec;
+	int c, i;
+	long top = 0, k0, D = 40;
+	double best = 0, extra, A;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	/* lf.elbow: fast steps (32 of 38.5), and room in its range on either side */
+	c = col_of(&rec, "lf.elbow");
+	judge_real(&rec, NULL, &r);
+	for (i = 0; strcmp(r.servo[i].label, "lf.elbow"); i++)
+		;
+	for (long k = row_at(&rec, 2.5); k < row_at(&rec, 3.5); k++)
+		if (fabs(GOAL(&rec, k, c) - GOAL(&rec, k - 1, c)) > fabs(best)) {
+			best = GOAL(&rec, k, c) - GOAL(&rec, k - 1, c);
+			top = k;
+		}
+	/* a minimum-jerk bump peaks at 1.875 A / D ticks per cycle */
+	extra = r.servo[i].step_limit - fabs(best) + 2;
+	A = (best > 0 ? 1 : -1) * extra * (double)D / 1.875;
+	k0 = top - D / 2;
+	for (long k = k0; k < rec.n_rows; k++) {
+		double u = (double)(k - k0) / (double)D, off = 0;
+		off = A * (amb_move_profile(u) - amb_move_profile(u - 1.5));
+		GOAL(&rec, k, c) += round(off);
+		if (k + 1 < rec.n_rows)
+			PRESENT(&rec, k + 1, c) += round(off);
+	}
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_VELOCITY);
+	assert_non_null(strstr(r.note[AMB_CHECK_VELOCITY], "lf.elbow"));
+	assert_true(r.servo[i].max_step > r.servo[i].step_limit);
+	amb_recording_release(&rec);
+}
+
+/* A kink where a servo turns: slow, but a sudden change of step. */
+static void real_acceleration_fails(void **state)
+{
+	struct amb_recording rec;
+	int c, i;
+	long turn = -1;
+	double K = 16;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	c = col_of(&rec, "lf.carpus");
+	for (long k = row_at(&rec, 2.5); turn < 0 && k < rec.n_rows; k++)
+		if (fabs(GOAL(&rec, k, c) - GOAL(&rec, k - 1, c)) <= 1)
+			turn = k;
+	assert_true(turn > 0);
+	for (long k = turn; k < rec.n_rows; k++) {
+		GOAL(&rec, k, c) += K;
+		if (k + 1 < rec.n_rows)
+			PRESENT(&rec, k + 1, c) += K;
+	}
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_ACCEL);
+	for (i = 0; strcmp(r.servo[i].label, "lf.carpus"); i++)
+		;
+	assert_true(fabs(r.servo[i].first_violation_t - rec.t_s[turn]) < 0.015);
+	amb_recording_release(&rec);
+}
+
+static void real_tracking_fails(void **state)
+{
+	struct amb_recording rec;
+	int c;
+	long k0;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	c = col_of(&rec, "rf.elbow");
+	k0 = row_at(&rec, 3.0);
+	for (long k = k0; k < k0 + 50; k++) /* the servo stuck, still answering */
+		PRESENT(&rec, k, c) = PRESENT(&rec, k0, c);
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_TRACKING);
+	assert_non_null(strstr(r.note[AMB_CHECK_TRACKING], "rf.elbow lags"));
+	amb_recording_release(&rec);
+}
+
+/* Said to be real time: the times are judged; a gap of 10 periods is a stall. */
+static void real_stall_fails_timing(void **state)
+{
+	struct amb_recording rec;
+	long k0;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	add_event(&rec, 0, -1, AMB_EV_REAL_TIME, 0.01);
+	assert_int_equal(judge_real(&rec, NULL, &r), 0);
+	assert_int_equal(r.applicable[AMB_CHECK_TIMING], 1);
+	assert_int_equal(r.stalls, 0);
+	k0 = row_at(&rec, 2.5);
+	for (long k = k0; k < rec.n_rows; k++)
+		rec.t_s[k] += 0.1;
+	/* what the loop records when it skips the cycles it missed */
+	add_event(&rec, rec.t_s[k0], -1, AMB_EV_OVERRUN, 10);
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_TIMING);
+	assert_int_equal(r.stalls, 1);
+	assert_true(fabs(r.longest_gap_s - 0.11) < 1e-6);
+	assert_true(fabs(r.longest_gap_at_s - rec.t_s[k0 - 1]) < 1e-9);
+	assert_non_null(strstr(r.note[AMB_CHECK_TIMING], "110.0 ms without a cycle after 2.490 s"));
+	assert_true(fabs(r.drift_s) < 1e-6); /* the skipped cycles were accounted */
+	amb_recording_release(&rec);
+}
+
+/* The soft start replaced by the fastest move the limiter allows: a jump, held back. */
+static void real_soft_start_jump_fails(void **state)
+{
+	struct amb_recording rec;
+	long end;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	end = row_at(&rec, find_event(&rec, AMB_EV_GAIT_START, 0)->t_s);
+	for (int i = 0; i < horse.n_servos; i++) {
+		const struct amb_puppet_servo *ps = &horse.servo[i];
+		struct amb_limiter lim;
+		unsigned f;
+		int c = col_of(&rec, ps->label);
+		double to = GOAL(&rec, end, c);
+		assert_int_equal(amb_limiter_init(&lim, ps->lo_ticks, ps->hi_ticks, ps->vmax_ticks,
+						  ps->amax_ticks, 0.01, GOAL(&rec, 0, c)),
+				 0);
+		for (long k = 1; k <= end; k++) {
+			GOAL(&rec, k, c) = round(amb_limiter_step(&lim, to, &f));
+			PRESENT(&rec, k, c) = GOAL(&rec, k - 1, c);
+		}
+		assert_true(fabs(GOAL(&rec, end, c) - to) < 1);
+	}
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_SOFT_START);
+	assert_non_null(strstr(r.note[AMB_CHECK_SOFT_START], "in the soft start from"));
+	amb_recording_release(&rec);
+	/* and the first goals away from where the servos were read before torque on */
+	load(&rec, plain_csv);
+	for (int e = 0; e < rec.n_events; e++)
+		if (rec.events[e].kind == AMB_EV_START_POSITION && rec.events[e].servo_id == 7)
+			rec.events[e].value -= 100;
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_SOFT_START);
+	assert_non_null(strstr(r.note[AMB_CHECK_SOFT_START], "lh.hock steps 100 ticks at 0.000 s"));
+	amb_recording_release(&rec);
+}
+
+static void real_silent_servo_fails_faults(void **state)
+{
+	struct amb_recording rec;
+	int c;
+	(void)state;
+	need_real();
+	load(&rec, plain_csv);
+	c = col_of(&rec, "lh.hip");
+	for (long k = row_at(&rec, 3.0); k < rec.n_rows; k++)
+		PRESENT(&rec, k, c) = NAN; /* no reply, and no fault recorded */
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_FAULTS);
+	assert_int_equal(r.silent_servos, 1);
+	assert_non_null(strstr(r.note[AMB_CHECK_FAULTS],
+			       "lh.hip gave no reply to 3 reads in a row from 3.000 s, and the "
+			       "loop recorded no fault"));
+	amb_recording_release(&rec);
+}
+
+/* A real fault: the policy brakes during a change, which is not the gait jumping. */
+static void real_fault_braking_is_no_jump(void **state)
+{
+	struct amb_recording rec;
+	(void)state;
+	need_real();
+	load(&rec, brake_csv);
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_FAULTS);
+	assert_non_null(strstr(r.note[AMB_CHECK_FAULTS], "1 servo faults recorded"));
+	assert_true(r.braking_clamps > 0);
+	assert_int_equal(r.clamps_in_changes, 0);
+	assert_non_null(strstr(r.note[AMB_CHECK_CONTINUITY], "fault policy braking"));
+	/* the loop's report of the fault taken out: the silent servo still shows */
+	assert_int_equal(drop_events(&rec, AMB_EV_FAULT_TIMEOUT, 5), 1);
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_FAULTS);
+	assert_non_null(strstr(r.note[AMB_CHECK_FAULTS], "lh.hip gave no reply"));
+	amb_recording_release(&rec);
+}
+
+static void real_jump_fails_continuity(void **state)
+{
+	struct amb_recording rec;
+	(void)state;
+	need_real();
+	load(&rec, jump_csv);
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_CONTINUITY);
+	assert_true(r.clamps_in_changes > 0);
+	assert_non_null(strstr(r.note[AMB_CHECK_CONTINUITY], "the gait jumped"));
+	/* a loop that failed to report its clamps: the positions give it away */
+	assert_true(drop_events(&rec, AMB_EV_CLAMP_ACCEL, -2) > 0);
+	drop_events(&rec, AMB_EV_CLAMP_VELOCITY, -2);
+	drop_events(&rec, AMB_EV_CLAMP_POSITION, -2);
+	drop_events(&rec, AMB_EV_CLAMP_END, -2);
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_CONTINUITY);
+	assert_int_equal(r.clamp_events, 0);
+	assert_true(r.limit_cycles_in_changes > 0);
+	assert_non_null(strstr(r.note[AMB_CHECK_CONTINUITY], "limit at 2."));
+	assert_non_null(strstr(r.note[AMB_CHECK_CONTINUITY], "though no clamp was recorded"));
+	amb_recording_release(&rec);
+}
+
+static void real_reference_goals_present_events(void **state)
+{
+	struct amb_recording rec, golden;
+	struct amb_event *ev, tmp;
+	int c;
+	long k0;
+	(void)state;
+	need_real();
+	load(&golden, show_csv);
+	/* goals: a smooth bump of 3 ticks */
+	load(&rec, show_csv);
+	c = col_of(&rec, "rf.elbow");
+	k0 = row_at(&rec, 5.0);
+	for (int j = 0; j < 7; j++)
+		GOAL(&rec, k0 + j, c) += j < 3 ? j + 1 : j < 5 ? 3 : 7 - j;
+	assert_int_equal(judge_real(&rec, &golden, &r), 1);
+	expect_only(&r, AMB_CHECK_REFERENCE);
+	assert_non_null(strstr(r.note[AMB_CHECK_REFERENCE], "rf.elbow's goal deviates"));
+	amb_recording_release(&rec);
+	/* present positions: the servo followed 5 ticks off for a moment */
+	load(&rec, show_csv);
+	for (int j = 0; j < 5; j++)
+		PRESENT(&rec, k0 + j, c) += 5;
+	assert_int_equal(judge_real(&rec, &golden, &r), 1);
+	expect_only(&r, AMB_CHECK_REFERENCE);
+	assert_non_null(strstr(r.note[AMB_CHECK_REFERENCE],
+			       "rf.elbow's present position deviates from the reference by 5"));
+	amb_recording_release(&rec);
+	/* events: a change 5 periods late (one period is within the tolerance) */
+	load(&rec, show_csv);
+	ev = find_event(&rec, AMB_EV_PARAM, 3);
+	ev->t_s += 0.01;
+	assert_int_equal(judge_real(&rec, &golden, &r), 0);
+	ev->t_s += 0.04;
+	assert_int_equal(judge_real(&rec, &golden, &r), 1);
+	expect_only(&r, AMB_CHECK_REFERENCE);
+	assert_non_null(strstr(r.note[AMB_CHECK_REFERENCE], "is param (servo -1) at 4.700 s"));
+	amb_recording_release(&rec);
+	/* events: two in the other order */
+	load(&rec, show_csv);
+	ev = find_event(&rec, AMB_EV_GAIT_START, 0);
+	tmp = ev[0];
+	ev[0] = ev[1];
+	ev[1] = tmp;
+	assert_int_equal(judge_real(&rec, &golden, &r), 1);
+	expect_only(&r, AMB_CHECK_REFERENCE);
+	assert_non_null(strstr(r.note[AMB_CHECK_REFERENCE], "the reference has gait-start"));
+	amb_recording_release(&rec);
+	/* events: one missing */
+	load(&rec, show_csv);
+	assert_int_equal(drop_events(&rec, AMB_EV_SOFT_STOP, -1), 1);
+	assert_int_equal(judge_real(&rec, &golden, &r), 1);
+	expect_only(&r, AMB_CHECK_REFERENCE);
+	assert_non_null(strstr(r.note[AMB_CHECK_REFERENCE], "the reference has soft-stop"));
+	amb_recording_release(&rec);
+	amb_recording_release(&golden);
+}
+
 static void recording_reader_rejects_and_tolerates(void **state)
 {
 	struct amb_recording rec;
@@ -426,6 +884,17 @@ int main(void)
 	    cmocka_unit_test(deviation_from_reference_fails),
 	    cmocka_unit_test(recording_reader_rejects_and_tolerates),
 	    cmocka_unit_test(cli_end_to_end),
+	    cmocka_unit_test(real_recordings_pass),
+	    cmocka_unit_test(real_range_fails),
+	    cmocka_unit_test(real_velocity_fails),
+	    cmocka_unit_test(real_acceleration_fails),
+	    cmocka_unit_test(real_tracking_fails),
+	    cmocka_unit_test(real_stall_fails_timing),
+	    cmocka_unit_test(real_soft_start_jump_fails),
+	    cmocka_unit_test(real_silent_servo_fails_faults),
+	    cmocka_unit_test(real_fault_braking_is_no_jump),
+	    cmocka_unit_test(real_jump_fails_continuity),
+	    cmocka_unit_test(real_reference_goals_present_events),
 	};
 #if !AMBLER_HAVE_YAML
 	(void)tests;
