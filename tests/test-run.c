@@ -37,7 +37,7 @@ static int setup(void **state)
 	do {                                                                                       \
 		if (!have_motions) {                                                               \
 			print_message("the shipped motion library is not there: skipped\n");       \
-			return;                                                                    \
+			skip();                                                                    \
 		}                                                                                  \
 	} while (0)
 
@@ -76,6 +76,8 @@ static void show_passes_check_and_matches_golden(void **state)
 		   AMBLER_TEST_BINARY, rec, puppet, AMBLER_TEST_SOURCE_DIR) != 0)
 		fail_msg("check failed:\n%s%s", out, err);
 	assert_non_null(strstr(out, "check passed"));
+	/* the events too: kinds, order and times */
+	assert_non_null(strstr(out, "events within 0.000 s"));
 	free(out);
 	free(err);
 }
@@ -141,10 +143,53 @@ static void realtime_run_keeps_its_rate(void **state)
 	free(out);
 	free(err);
 	/* timing is reported, not judged here: this machine may be busy */
-	if (tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --json", AMBLER_TEST_BINARY,
-		   rec, puppet))
+	if (tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 100 --json",
+		   AMBLER_TEST_BINARY, rec, puppet))
 		fail_msg("%s%s", out, err);
 	assert_non_null(strstr(out, "\"period_err_p99_s\""));
+	assert_non_null(strstr(out, "\"real_time\": true"));
+	assert_non_null(strstr(out, "\"timing\": {\"pass\": true, \"judged\": true"));
+	free(out);
+	free(err);
+}
+
+/* A real-time run stopped for half a second (SIGSTOP, SIGCONT): the check names the stall. */
+static void stalled_run_fails_timing(void **state)
+{
+	char rec[400], *out = NULL, *err = NULL, *gap;
+	double gap_s, at_s;
+	(void)state;
+	NEED_MOTIONS();
+	snprintf(rec, sizeof rec, "%s/stall.csv", dir);
+	assert_int_equal(tu_run(&out, &err,
+				"rec=%s; n=100; %s run %s --preset trot --duration 3 --priority 0 "
+				"--quiet --record $rec & pid=$!; " WAIT_ROWS
+				"kill -STOP $pid; sleep 0.5; kill -CONT $pid; wait $pid",
+				rec, AMBLER_TEST_BINARY, puppet),
+			 0);
+	free(out);
+	free(err);
+	/* the other timing figures are not judged here: this machine may be busy */
+	assert_int_equal(tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 25 --json",
+				AMBLER_TEST_BINARY, rec, puppet),
+			 1);
+	assert_non_null(strstr(out, "\"timing\": {\"pass\": false, \"judged\": true"));
+	gap = strstr(out, "\"longest_gap_s\": ");
+	assert_non_null(gap);
+	assert_int_equal(sscanf(gap, "\"longest_gap_s\": %lf, \"longest_gap_at_s\": %lf", &gap_s,
+				&at_s),
+			 2);
+	/* stopped after about a second (100 rows), for half a second */
+	if (!(gap_s >= 0.45 && at_s >= 0.9))
+		fail_msg("longest gap %g s at %g s:\n%s", gap_s, at_s, out);
+	free(out);
+	free(err);
+	/* said in words, with the time it happened */
+	assert_int_equal(tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 25",
+				AMBLER_TEST_BINARY, rec, puppet),
+			 1);
+	assert_non_null(strstr(out, "FAIL  timing"));
+	assert_non_null(strstr(out, "without a cycle after"));
 	free(out);
 	free(err);
 }
@@ -212,7 +257,7 @@ static void interrupt_stops_softly_then_at_once(void **state)
 	assert_non_null(strstr(ev, "stopped,0.000000,torque-off"));
 	assert_null(strstr(ev, "abort"));
 	free(ev);
-	assert_int_equal(tu_run(&out, &err, "%s check %s --puppet %s --timing 100",
+	assert_int_equal(tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 100",
 				AMBLER_TEST_BINARY, rec, puppet),
 			 0);
 	free(out);
@@ -251,8 +296,8 @@ static void runs_over_a_pseudo_terminal(void **state)
 		fail_msg("exit %d:\n%s%s", rc, out, err);
 	free(out);
 	free(err);
-	if (tu_run(&out, &err, "%s check %s --puppet %s --timing 100", AMBLER_TEST_BINARY, rec,
-		   puppet))
+	if (tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 100",
+		   AMBLER_TEST_BINARY, rec, puppet))
 		fail_msg("%s%s", out, err);
 	free(out);
 	free(err);
@@ -270,8 +315,8 @@ static void killed_run_leaves_a_valid_recording(void **state)
 	       "pid=$!; " WAIT_ROWS "kill -KILL $pid; wait $pid",
 	       rec, AMBLER_TEST_BINARY, puppet);
 	/* it loads (no soft stop was recorded, but every row is whole) */
-	rc = tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --json", AMBLER_TEST_BINARY,
-		    rec, puppet);
+	rc = tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 100 --json",
+		    AMBLER_TEST_BINARY, rec, puppet);
 	if (rc != 0)
 		fail_msg("exit %d:\n%s%s", rc, out, err);
 	free(out);
@@ -297,8 +342,7 @@ static void command_line(void **state)
 	assert_non_null(strstr(err, "none.yaml"));
 	free(out);
 	free(err);
-	if (!have_motions)
-		return;
+	NEED_MOTIONS(); /* the rest plays the shipped gaits */
 	/* 16 servos at 1 Mbps need about 3 ms a cycle: 500 Hz is too fast, unless reads are rarer
 	 */
 	assert_int_equal(tu_run(&out, &err, "%s run %s --rate 500 --duration 0.5 --no-realtime",
@@ -333,6 +377,7 @@ int main(void)
 	    cmocka_unit_test(every_preset_plays_within_limits),
 	    cmocka_unit_test(pony_on_feetech_servos),
 	    cmocka_unit_test(realtime_run_keeps_its_rate),
+	    cmocka_unit_test(stalled_run_fails_timing),
 	    cmocka_unit_test(faults_apply_the_policy),
 	    cmocka_unit_test(interrupt_stops_softly_then_at_once),
 	    cmocka_unit_test(runs_over_a_pseudo_terminal),

@@ -192,9 +192,9 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 	if (r->stalls)
 		/* one late cycle is a jerk of the puppet, whatever the percentiles say */
 		note(r, AMB_CHECK_TIMING, 0,
-		     "%ld stalls; the longest: %.1f ms without a cycle after %.3f s (%.1f periods, "
+		     "%ld stall%s; the longest: %.1f ms without a cycle after %.3f s (%.1f periods, "
 		     "allowed %g)",
-		     r->stalls, r->longest_gap_s * 1e3, r->longest_gap_at_s, r->longest_gap_s / T,
+		     r->stalls, r->stalls == 1 ? "" : "s", r->longest_gap_s * 1e3, r->longest_gap_at_s, r->longest_gap_s / T,
 		     o->stall_periods);
 	else if (r->period_err_p99_s > o->timing_fraction * T)
 		note(r, AMB_CHECK_TIMING, 0,
