@@ -292,9 +292,22 @@ static int servo_of(const struct amb_check_report *r, int id)
 	return -1;
 }
 
-/* Is t inside a parameter change: from the change to a quarter second past its ramp? */
-static int in_change(const struct amb_recording *rec, double t)
+/* The parameter changes: from each change to a quarter second past its ramp. */
+struct windows {
+	int n;
+	double *from, *to;
+};
+
+static int windows_of(const struct amb_recording *rec, struct windows *w)
 {
+	int n = 0;
+	for (int e = 0; e < rec->n_events; e++)
+		n += rec->events[e].kind == AMB_EV_PARAM;
+	w->n = 0;
+	w->from = malloc((size_t)(n ? n : 1) * 2 * sizeof *w->from);
+	if (!w->from)
+		return -1;
+	w->to = w->from + (n ? n : 1);
 	for (int e = 0; e < rec->n_events; e++) {
 		const struct amb_event *ev = &rec->events[e];
 		if (ev->kind != AMB_EV_PARAM)
@@ -303,9 +316,17 @@ static int in_change(const struct amb_recording *rec, double t)
 		double ramp = slash ? atof(slash + 1) : 0.5;
 		if (!isfinite(ramp) || ramp < 0)
 			ramp = 0.5;
-		if (t >= ev->t_s - 1e-9 && t <= ev->t_s + ramp + 0.25)
-			return 1;
+		w->from[w->n] = ev->t_s - 1e-9;
+		w->to[w->n++] = ev->t_s + ramp + 0.25;
 	}
+	return 0;
+}
+
+static int in_change(const struct windows *w, double t)
+{
+	for (int i = 0; i < w->n; i++)
+		if (t >= w->from[i] && t <= w->to[i])
+			return 1;
 	return 0;
 }
 
@@ -362,7 +383,12 @@ static void check_continuity(struct amb_check_report *r, const struct amb_record
 {
 	int first_servo = -1, kind = 0;
 	double first_t = NAN;
+	struct windows w;
 	r->fault_at_s = NAN;
+	if (windows_of(rec, &w) < 0) {
+		note(r, AMB_CHECK_CONTINUITY, 0, "out of memory");
+		return;
+	}
 	for (int e = 0; e < rec->n_events; e++) {
 		const struct amb_event *ev = &rec->events[e];
 		if ((is_fault(ev->kind) || ev->kind == AMB_EV_FAULT_POLICY) && isnan(r->fault_at_s))
@@ -374,7 +400,7 @@ static void check_continuity(struct amb_check_report *r, const struct amb_record
 		if (!is_clamp(ev->kind))
 			continue;
 		r->clamp_events++;
-		if (!in_change(rec, ev->t_s))
+		if (!in_change(&w, ev->t_s))
 			continue; /* the limiter at work, not a jump of the gait */
 		/* after a fault the policy brakes the servos: its clamps are no jump */
 		if (!isnan(r->fault_at_s) && ev->t_s >= r->fault_at_s - 1e-9)
@@ -385,7 +411,7 @@ static void check_continuity(struct amb_check_report *r, const struct amb_record
 	/* The positions tell it too, should the loop have failed to report a clamp. */
 	for (long k = 1; r->param_changes && k < rec->n_rows; k++) {
 		double t = rec->t_s[k];
-		if ((!isnan(r->fault_at_s) && t >= r->fault_at_s - 1e-9) || !in_change(rec, t))
+		if ((!isnan(r->fault_at_s) && t >= r->fault_at_s - 1e-9) || !in_change(&w, t))
 			continue;
 		for (int i = 0; i < r->n_servos; i++) {
 			const struct amb_check_servo *s = &r->servo[i];
@@ -400,6 +426,7 @@ static void check_continuity(struct amb_check_report *r, const struct amb_record
 			first_violation(&r->servo[i], t);
 		}
 	}
+	free(w.from);
 	if (!rec->has_events) {
 		note(r, AMB_CHECK_CONTINUITY, 1, "no events file: parameter changes unknown");
 		return;
