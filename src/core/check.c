@@ -562,11 +562,21 @@ static void check_soft_start(struct amb_check_report *r, const struct amb_record
 		    is_fault(k))
 			cut = fmin(cut, rec->events[e].t_s);
 	}
-	if (ss && gs && gs->t_s > ss->t_s + ss->value + 2 * T + 1e-9) {
-		note(r, AMB_CHECK_SOFT_START, 0,
-		     "the soft start took %.3f s, %.3f s were planned", gs->t_s - ss->t_s,
-		     ss->value);
-		return;
+	if (ss && gs) {
+		/* the move advances a period a cycle: cycles skipped by overruns come on top */
+		double skipped = 0;
+		for (int e = 0; e < rec->n_events; e++) {
+			const struct amb_event *ev = &rec->events[e];
+			if (ev->kind == AMB_EV_OVERRUN && ev->value > 0 && ev->t_s >= ss->t_s - 1e-9 &&
+			    ev->t_s <= gs->t_s + 1e-9)
+				skipped += ev->value;
+		}
+		if (gs->t_s > ss->t_s + ss->value + (skipped + 2) * T + 1e-9) {
+			note(r, AMB_CHECK_SOFT_START, 0,
+			     "the soft start took %.3f s, %.3f s were planned (%.0f cycles skipped)",
+			     gs->t_s - ss->t_s, ss->value, skipped);
+			return;
+		}
 	}
 	for (int i = 0; i < r->n_servos; i++) {
 		struct amb_check_servo *s = &r->servo[i];
