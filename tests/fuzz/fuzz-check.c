@@ -9,7 +9,6 @@
 #include "ambler/check.h"
 
 #include <stdint.h>
-#include <stdio.h>
 #include <string.h>
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -34,7 +33,9 @@ static void make_puppet(struct amb_puppet *p)
 		struct amb_puppet_servo *s = &p->servo[i];
 		s->id = i + 1;
 		strcpy(s->model, "xl430");
-		snprintf(s->label, sizeof s->label, "s%02d.abcdefghijklmnopqrstuvwxyz0", i + 1);
+		memcpy(s->label, "s00.abcdefghijklmnopqrstuvwxyz0", AMB_LABEL_MAX);
+		s->label[1] = (char)('0' + (i + 1) / 10);
+		s->label[2] = (char)('0' + (i + 1) % 10);
 		s->n_terms = 1;
 		s->term[0].joint = i % AMB_JOINTS;
 		s->term[0].weight = 1;
