@@ -23,6 +23,9 @@ static int range(const char *model, double *lo, double *hi, void *ctx)
 }
 
 /* Labels of AMB_LABEL_MAX - 1 characters: "s01.abcdefghijklmnopqrstuvwxyz0". */
+#define LONGEST_LABEL "s00.abcdefghijklmnopqrstuvwxyz0"
+_Static_assert(sizeof LONGEST_LABEL == AMB_LABEL_MAX, "the corpus's labels are the longest");
+
 static void make_puppet(struct amb_puppet *p)
 {
 	memset(p, 0, sizeof *p);
@@ -33,7 +36,7 @@ static void make_puppet(struct amb_puppet *p)
 		struct amb_puppet_servo *s = &p->servo[i];
 		s->id = i + 1;
 		strcpy(s->model, "xl430");
-		memcpy(s->label, "s00.abcdefghijklmnopqrstuvwxyz0", AMB_LABEL_MAX);
+		memcpy(s->label, LONGEST_LABEL, AMB_LABEL_MAX);
 		s->label[1] = (char)('0' + (i + 1) / 10);
 		s->label[2] = (char)('0' + (i + 1) % 10);
 		s->n_terms = 1;
