@@ -304,7 +304,6 @@ static void deviation_from_reference_fails(void **state)
 	assert_true(r.servo[0].ref_goal_dev == 0);
 }
 
-
 /*
  * Recordings of ambler's own, made on the simulated bus, each spoiled in
  * exactly one way: the check it breaks fails and names the cause, the
@@ -317,8 +316,9 @@ static int have_real;
 static void make_real(const char *csv, const char *args)
 {
 	char *out = NULL, *err = NULL;
-	int rc = tu_run(&out, &err, "%s run %s/config/horse.yaml %s --no-realtime --quiet --record %s",
-			AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR, args, csv);
+	int rc =
+	    tu_run(&out, &err, "%s run %s/config/horse.yaml %s --no-realtime --quiet --record %s",
+		   AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR, args, csv);
 	/* a run with a fault exits 4 */
 	if (rc != 0 && rc != 4)
 		fail_msg("ambler run %s: exit %d\n%s%s", args, rc, out, err);

@@ -170,15 +170,15 @@ static void stalled_run_fails_timing(void **state)
 	free(out);
 	free(err);
 	/* the other timing figures are not judged here: this machine may be busy */
-	assert_int_equal(tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 25 --json",
+	assert_int_equal(tu_run(&out, &err,
+				"%s check %s --puppet %s --timing 100 --stall 25 --json",
 				AMBLER_TEST_BINARY, rec, puppet),
 			 1);
 	assert_non_null(strstr(out, "\"timing\": {\"pass\": false, \"judged\": true"));
 	gap = strstr(out, "\"longest_gap_s\": ");
 	assert_non_null(gap);
-	assert_int_equal(sscanf(gap, "\"longest_gap_s\": %lf, \"longest_gap_at_s\": %lf", &gap_s,
-				&at_s),
-			 2);
+	assert_int_equal(
+	    sscanf(gap, "\"longest_gap_s\": %lf, \"longest_gap_at_s\": %lf", &gap_s, &at_s), 2);
 	/* stopped after about a second (100 rows), for half a second */
 	if (!(gap_s >= 0.45 && at_s >= 0.9))
 		fail_msg("longest gap %g s at %g s:\n%s", gap_s, at_s, out);

@@ -47,7 +47,7 @@ struct amb_check_opts {
 	int allow_faults;	/**< 1: recorded faults do not fail the check */
 	double stall_periods;	/**< longest allowed gap between two rows, periods */
 	double present_tolerance_ticks; /**< largest allowed present deviation from the reference */
-	double event_tolerance_s; /**< largest allowed event time deviation; 0: two periods */
+	double event_tolerance_s;	/**< largest allowed event time deviation; 0: two periods */
 };
 
 /** Reads in a row a servo may miss before the loop must have reported a fault. */
@@ -70,9 +70,9 @@ struct amb_check_servo {
 	double accel_limit, max_accel;
 	long accel_violations;
 	double track_max, track_rms;
-	double start_gap; /**< |first goal - position read before torque on| */
-	double start_ticks; /**< position read before torque on */
-	double soft_max_step, soft_step_limit;	 /**< during the soft start */
+	double start_gap;		       /**< |first goal - position read before torque on| */
+	double start_ticks;		       /**< position read before torque on */
+	double soft_max_step, soft_step_limit; /**< during the soft start */
 	double soft_max_accel, soft_accel_limit; /**< likewise */
 	long missed_reads;			 /**< longest run of reads without a reply */
 	double ref_goal_dev, ref_present_dev;
@@ -92,14 +92,14 @@ struct amb_check_report {
 	int lag_cycles;
 	int param_changes;
 	long clamps_in_changes, clamp_events, fault_events;
-	int real_time;		 /**< 1: the recording says its times were measured */
-	long stalls;		 /**< gaps between rows longer than stall_periods */
-	double longest_gap_s;	 /**< NaN when timing was not judged */
-	double longest_gap_at_s; /**< time of the row before that gap */
+	int real_time;		      /**< 1: the recording says its times were measured */
+	long stalls;		      /**< gaps between rows longer than stall_periods */
+	double longest_gap_s;	      /**< NaN when timing was not judged */
+	double longest_gap_at_s;      /**< time of the row before that gap */
 	long limit_cycles_in_changes; /**< cycles the goals ran at a limit during changes */
-	long braking_clamps;	 /**< clamps after a fault: the fault policy braking */
-	double fault_at_s;	 /**< first fault or fault policy event, NaN for none */
-	int silent_servos;	 /**< servos missing AMB_CHECK_MISSES reads with no fault event */
+	long braking_clamps;	      /**< clamps after a fault: the fault policy braking */
+	double fault_at_s;	      /**< first fault or fault policy event, NaN for none */
+	int silent_servos; /**< servos missing AMB_CHECK_MISSES reads with no fault event */
 	long ref_rows;
 	int ref_events, ref_events_compared;
 	double ref_event_dev_s; /**< largest event time deviation from the reference */

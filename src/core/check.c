@@ -191,11 +191,12 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 	r->applicable[AMB_CHECK_TIMING] = 1;
 	if (r->stalls)
 		/* one late cycle is a jerk of the puppet, whatever the percentiles say */
-		note(r, AMB_CHECK_TIMING, 0,
-		     "%ld stall%s; the longest: %.1f ms without a cycle after %.3f s (%.1f periods, "
-		     "allowed %g)",
-		     r->stalls, r->stalls == 1 ? "" : "s", r->longest_gap_s * 1e3, r->longest_gap_at_s, r->longest_gap_s / T,
-		     o->stall_periods);
+		note(
+		    r, AMB_CHECK_TIMING, 0,
+		    "%ld stall%s; the longest: %.1f ms without a cycle after %.3f s (%.1f periods, "
+		    "allowed %g)",
+		    r->stalls, r->stalls == 1 ? "" : "s", r->longest_gap_s * 1e3,
+		    r->longest_gap_at_s, r->longest_gap_s / T, o->stall_periods);
 	else if (r->period_err_p99_s > o->timing_fraction * T)
 		note(r, AMB_CHECK_TIMING, 0,
 		     "period error p99 %.3f ms exceeds %.3f ms (%.0f %% of the %.3f ms period)",
@@ -337,18 +338,21 @@ static int in_change(const struct windows *w, double t)
  * cannot come within a quarter of the limit. Beyond the limit plus rounding
  * is no clamp (the velocity and acceleration checks judge that).
  */
-static int at_limit_once(const struct amb_recording *rec, int c, long k, double v_raw,
-			 double a_raw)
+static int at_limit_once(const struct amb_recording *rec, int c, long k, double v_raw, double a_raw)
 {
-	int nv = v_raw > 0 ? (int)ceil(4 / v_raw) : 0, na = a_raw > 0 ? (int)ceil(8 / a_raw) : 0;
+	/* in doubles first: a tiny limit must not overflow the cast */
+	double nvd = v_raw > 0 ? ceil(4 / v_raw) : INFINITY,
+	       nad = a_raw > 0 ? ceil(8 / a_raw) : INFINITY;
+	int nv = nvd <= 25 ? (int)nvd : 0, na = nad <= 25 ? (int)nad : 0;
 	double m;
-	if (nv >= 1 && nv <= 25 && k >= nv) {
+	if (nv >= 1 && k >= nv) {
 		m = fabs(G(rec, k, c) - G(rec, k - nv, c)) / nv;
 		if (fabs(m - v_raw) <= 1.0 / nv + 1e-9)
 			return 1;
 	}
-	if (na >= 1 && na <= 25 && k > na) {
-		m = fabs((G(rec, k, c) - G(rec, k - 1, c)) - (G(rec, k - na, c) - G(rec, k - na - 1, c))) /
+	if (na >= 1 && k > na) {
+		m = fabs((G(rec, k, c) - G(rec, k - 1, c)) -
+			 (G(rec, k - na, c) - G(rec, k - na - 1, c))) /
 		    na;
 		if (fabs(m - a_raw) <= 2.0 / na + 1e-9)
 			return 2;
@@ -371,8 +375,8 @@ static int fault_reported(const struct amb_recording *rec, int id, double t)
 {
 	for (int e = 0; e < rec->n_events; e++) {
 		const struct amb_event *ev = &rec->events[e];
-		if (ev->t_s <= t && ((is_fault(ev->kind) && ev->servo_id == id) ||
-				     ev->kind == AMB_EV_FAULT_BUS))
+		if (ev->t_s <= t &&
+		    ((is_fault(ev->kind) && ev->servo_id == id) || ev->kind == AMB_EV_FAULT_BUS))
 			return 1;
 	}
 	return 0;
@@ -490,8 +494,8 @@ static void check_faults(struct amb_check_report *r, const struct amb_recording 
 	r->applicable[AMB_CHECK_FAULTS] = 1;
 	if (r->silent_servos)
 		note(r, AMB_CHECK_FAULTS, 0,
-		     "%s gave no reply to %d reads in a row from %.3f s, and %s", r->servo[silent].label,
-		     AMB_CHECK_MISSES, silent_t,
+		     "%s gave no reply to %d reads in a row from %.3f s, and %s",
+		     r->servo[silent].label, AMB_CHECK_MISSES, silent_t,
 		     rec->has_events ? "the loop recorded no fault" : "there is no events file");
 	else if (!rec->has_events) {
 		r->applicable[AMB_CHECK_FAULTS] = 0;
@@ -567,14 +571,15 @@ static void check_soft_start(struct amb_check_report *r, const struct amb_record
 		double skipped = 0;
 		for (int e = 0; e < rec->n_events; e++) {
 			const struct amb_event *ev = &rec->events[e];
-			if (ev->kind == AMB_EV_OVERRUN && ev->value > 0 && ev->t_s >= ss->t_s - 1e-9 &&
-			    ev->t_s <= gs->t_s + 1e-9)
+			if (ev->kind == AMB_EV_OVERRUN && ev->value > 0 &&
+			    ev->t_s >= ss->t_s - 1e-9 && ev->t_s <= gs->t_s + 1e-9)
 				skipped += ev->value;
 		}
 		if (gs->t_s > ss->t_s + ss->value + (skipped + 2) * T + 1e-9) {
-			note(r, AMB_CHECK_SOFT_START, 0,
-			     "the soft start took %.3f s, %.3f s were planned (%.0f cycles skipped)",
-			     gs->t_s - ss->t_s, ss->value, skipped);
+			note(
+			    r, AMB_CHECK_SOFT_START, 0,
+			    "the soft start took %.3f s, %.3f s were planned (%.0f cycles skipped)",
+			    gs->t_s - ss->t_s, ss->value, skipped);
 			return;
 		}
 	}
@@ -586,8 +591,8 @@ static void check_soft_start(struct amb_check_report *r, const struct amb_record
 		s->soft_accel_limit = SOFT_FRACTION * (s->accel_limit - 2) + 2;
 		s->soft_max_step = s->soft_max_accel = 0;
 		s->start_gap = fabs(G(rec, 0, col[i]) - s->start_ticks);
-		for (k = 0; k < rec->n_rows && rec->t_s[k] <= end + 1e-9 && rec->t_s[k] < cut - 1e-9;
-		     k++)
+		for (k = 0;
+		     k < rec->n_rows && rec->t_s[k] <= end + 1e-9 && rec->t_s[k] < cut - 1e-9; k++)
 			last = G(rec, k, col[i]);
 		/* the servo was at rest where it was read: from there, within the soft limits */
 		for (long j = 0; j < k; j++) {
@@ -617,17 +622,17 @@ static void check_soft_start(struct amb_check_report *r, const struct amb_record
 	if (worst >= 0) {
 		const struct amb_check_servo *s = &r->servo[worst];
 		if (why == 1)
-			note(r, AMB_CHECK_SOFT_START, 0,
-			     "%s steps %.0f ticks at %.3f s in the soft start from %.0f (soft limit "
-			     "%.1f)",
-			     s->label, soft_v, soft_t, s->start_ticks,
-			     s->soft_step_limit);
+			note(
+			    r, AMB_CHECK_SOFT_START, 0,
+			    "%s steps %.0f ticks at %.3f s in the soft start from %.0f (soft limit "
+			    "%.1f)",
+			    s->label, soft_v, soft_t, s->start_ticks, s->soft_step_limit);
 		else if (why == 2)
 			note(r, AMB_CHECK_SOFT_START, 0,
-			     "%s changes its step by %.0f ticks at %.3f s in the soft start from %.0f "
+			     "%s changes its step by %.0f ticks at %.3f s in the soft start from "
+			     "%.0f "
 			     "(soft limit %.1f)",
-			     s->label, soft_v, soft_t, s->start_ticks,
-			     s->soft_accel_limit);
+			     s->label, soft_v, soft_t, s->start_ticks, s->soft_accel_limit);
 		else
 			note(r, AMB_CHECK_SOFT_START, 0,
 			     "%s turns back at %.3f s in the soft start from %.0f", s->label,
@@ -670,7 +675,8 @@ static int compare_events(struct amb_check_report *r, const struct amb_recording
 		double dt = fabs(x->t_s - y->t_s);
 		n++;
 		if (x->kind != y->kind || x->servo_id != y->servo_id || !(dt <= tol)) {
-			snprintf(why, cap, "event %d is %s (servo %d) at %.3f s, the reference has %s "
+			snprintf(why, cap,
+				 "event %d is %s (servo %d) at %.3f s, the reference has %s "
 				 "(servo %d) at %.3f s",
 				 n, amb_event_kind_name(x->kind), x->servo_id, x->t_s,
 				 amb_event_kind_name(y->kind), y->servo_id, y->t_s);
@@ -764,8 +770,8 @@ static void check_reference(struct amb_check_report *r, const struct amb_recordi
 		     "ticks, %d events within %.3f s",
 		     worst >= 0 ? r->servo[worst].ref_goal_dev : 0.0,
 		     worst >= 0 ? r->servo[worst].label : "-",
-		     worst_p >= 0 ? r->servo[worst_p].ref_present_dev : 0.0,
-		     r->ref_events_compared, r->ref_event_dev_s);
+		     worst_p >= 0 ? r->servo[worst_p].ref_present_dev : 0.0, r->ref_events_compared,
+		     r->ref_event_dev_s);
 }
 
 int amb_check_run(const struct amb_puppet *p, const struct amb_recording *rec,
