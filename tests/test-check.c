@@ -572,7 +572,8 @@ static void real_tracking_fails(void **state)
 	amb_recording_release(&rec);
 }
 
-/* Said to be real time: the times are judged; a gap of 10 periods is a stall. */
+/* Said to be real time: the times are judged; a gap of 10 periods is a stall, and
+ * late cycles and drift fail too. */
 static void real_stall_fails_timing(void **state)
 {
 	struct amb_recording rec;
@@ -596,6 +597,25 @@ static void real_stall_fails_timing(void **state)
 	assert_true(fabs(r.longest_gap_at_s - rec.t_s[k0 - 1]) < 1e-9);
 	assert_non_null(strstr(r.note[AMB_CHECK_TIMING], "110.0 ms without a cycle after 2.490 s"));
 	assert_true(fabs(r.drift_s) < 1e-6); /* the skipped cycles were accounted */
+	amb_recording_release(&rec);
+	/* every 4th cycle 4 ms late: no stall, but the p99 period error shows it */
+	load(&rec, plain_csv);
+	add_event(&rec, 0, -1, AMB_EV_REAL_TIME, 0.01);
+	for (long k = 1; k < rec.n_rows; k += 4)
+		rec.t_s[k] += 0.004;
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_TIMING);
+	assert_int_equal(r.stalls, 0);
+	assert_non_null(strstr(r.note[AMB_CHECK_TIMING], "period error p99 4.000 ms exceeds"));
+	amb_recording_release(&rec);
+	/* 10.05 ms cycles: each nearly right, together late */
+	load(&rec, plain_csv);
+	add_event(&rec, 0, -1, AMB_EV_REAL_TIME, 0.01);
+	for (long k = 1; k < rec.n_rows; k++)
+		rec.t_s[k] *= 1.005;
+	assert_int_equal(judge_real(&rec, NULL, &r), 1);
+	expect_only(&r, AMB_CHECK_TIMING);
+	assert_non_null(strstr(r.note[AMB_CHECK_TIMING], "drifted"));
 	amb_recording_release(&rec);
 }
 
