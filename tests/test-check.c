@@ -882,6 +882,33 @@ static void cli_end_to_end(void **state)
 	assert_non_null(strstr(err, "none.csv"));
 	free(out);
 	free(err);
+	assert_int_equal(
+	    tu_run(&out, &err, "%s check %s --puppet %s --stall 0.5", AMBLER_TEST_BINARY, csv, pp),
+	    2);
+	assert_non_null(strstr(err, "--stall: expected periods >= 1"));
+	free(out);
+	free(err);
+	/* a gap of 3 periods passes with --stall 3.5, not with the default 2 */
+	make_good(&s);
+	s.t[200] += 0.02;
+	for (int k = 201; k < ROWS; k++)
+		s.t[k] += 0.02;
+	strcat(s.events, "1.990000,-1,,overrun,2.000000,\n");
+	text = to_csv(&s);
+	tu_write_file(bad, text);
+	free(text);
+	tu_write_file(badev, s.events);
+	assert_int_equal(
+	    tu_run(&out, &err, "%s check %s --puppet %s --json", AMBLER_TEST_BINARY, bad, pp), 1);
+	assert_non_null(strstr(out, "\"timing\": {\"pass\": false, \"judged\": true"));
+	assert_non_null(strstr(out, "\"stalls\": 1"));
+	free(out);
+	free(err);
+	assert_int_equal(
+	    tu_run(&out, &err, "%s check %s --puppet %s --stall 3.5", AMBLER_TEST_BINARY, bad, pp),
+	    0);
+	free(out);
+	free(err);
 	assert_int_equal(tu_run(&out, &err, "%s check --help", AMBLER_TEST_BINARY), 0);
 	assert_non_null(strstr(out, "usage: ambler check"));
 	free(out);
