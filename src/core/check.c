@@ -149,7 +149,7 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 			 const struct amb_check_opts *o)
 {
 	long n = rec->n_rows - 1;
-	double T = r->period_s, *err;
+	double T = r->period_s, *err, *off;
 	r->real_time = real_time_of(rec);
 	if (!rec->has_events) {
 		note(r, AMB_CHECK_TIMING, 1,
@@ -171,10 +171,21 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 		note(r, AMB_CHECK_TIMING, 0, "out of memory");
 		return;
 	}
+	off = malloc((size_t)(n + 1) * sizeof *off);
+	if (!off) {
+		free(err);
+		note(r, AMB_CHECK_TIMING, 0, "out of memory");
+		return;
+	}
 	r->longest_gap_s = 0;
+	off[0] = 0;
 	for (long k = 1; k <= n; k++) {
 		double gap = rec->t_s[k] - rec->t_s[k - 1];
 		err[k - 1] = fabs(gap - T);
+		/* Each row's offset from its schedule. Whole periods skipped by an overrun are
+		 * no drift; they are counted from the rows, not the overrun events, since a
+		 * killed run's last events may never reach the disk. */
+		off[k] = off[k - 1] + gap - T * round(gap / T);
 		if (gap > o->stall_periods * T + 1e-9)
 			r->stalls++;
 		if (gap > r->longest_gap_s) {
@@ -187,7 +198,15 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 	r->period_err_p99_s = err[(long)ceil(0.99 * (double)n) - 1];
 	r->period_err_max_s = err[n - 1];
 	free(err);
-	r->drift_s = (rec->t_s[n] - rec->t_s[0]) - T * (double)(n + r->cycles_skipped);
+	{
+		/* Drift: the median offset of the last tenth of the rows against the first
+		 * tenth's, so one late cycle (the last one, say) is no drift. */
+		long m = (n + 1) / 10 > 0 ? (n + 1) / 10 : 1;
+		qsort(off, (size_t)m, sizeof *off, cmp_double);
+		qsort(off + n + 1 - m, (size_t)m, sizeof *off, cmp_double);
+		r->drift_s = off[n + 1 - m + m / 2] - off[m / 2];
+	}
+	free(off);
 	r->applicable[AMB_CHECK_TIMING] = 1;
 	if (r->stalls)
 		/* one late cycle is a jerk of the puppet, whatever the percentiles say */
