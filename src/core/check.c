@@ -137,6 +137,11 @@ static void check_limits(struct amb_check_report *r, const struct amb_recording 
 		note(r, AMB_CHECK_ACCEL, 1, "every step change within the acceleration limit");
 }
 
+static int cmp_event_time(const void *a, const void *b)
+{
+	return cmp_double(&((const struct amb_event *)a)->t_s, &((const struct amb_event *)b)->t_s);
+}
+
 static int real_time_of(const struct amb_recording *rec)
 {
 	for (int e = 0; e < rec->n_events; e++)
@@ -149,7 +154,10 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 			 const struct amb_check_opts *o)
 {
 	long n = rec->n_rows - 1;
-	double T = r->period_s, *err, *off;
+	double T = r->period_s, *err, *off, last_event = 0, skipped = 0;
+	long covered = 1;
+	struct amb_event *overruns;
+	int n_overruns = 0;
 	r->real_time = real_time_of(rec);
 	if (!rec->has_events) {
 		note(r, AMB_CHECK_TIMING, 1,
@@ -172,20 +180,18 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 		return;
 	}
 	off = malloc((size_t)(n + 1) * sizeof *off);
-	if (!off) {
+	overruns = malloc((size_t)(rec->n_events ? rec->n_events : 1) * sizeof *overruns);
+	if (!off || !overruns) {
+		free(off);
+		free(overruns);
 		free(err);
 		note(r, AMB_CHECK_TIMING, 0, "out of memory");
 		return;
 	}
 	r->longest_gap_s = 0;
-	off[0] = 0;
 	for (long k = 1; k <= n; k++) {
 		double gap = rec->t_s[k] - rec->t_s[k - 1];
 		err[k - 1] = fabs(gap - T);
-		/* Each row's offset from its schedule. Whole periods skipped by an overrun are
-		 * no drift; they are counted from the rows, not the overrun events, since a
-		 * killed run's last events may never reach the disk. */
-		off[k] = off[k - 1] + gap - T * round(gap / T);
 		if (gap > o->stall_periods * T + 1e-9)
 			r->stalls++;
 		if (gap > r->longest_gap_s) {
@@ -193,18 +199,37 @@ static void check_timing(struct amb_check_report *r, const struct amb_recording 
 			r->longest_gap_at_s = rec->t_s[k - 1];
 		}
 	}
+	/*
+	 * Each row's lateness against its deadline: k periods plus the cycles that
+	 * overruns skipped before it (an overrun is stamped with the late row, its skip
+	 * comes after). Only rows the events file covers count: a killed run's last
+	 * events may never have reached the disk.
+	 */
+	for (int e = 0; e < rec->n_events; e++) {
+		last_event = fmax(last_event, rec->events[e].t_s);
+		if (rec->events[e].kind == AMB_EV_OVERRUN && rec->events[e].value > 0)
+			overruns[n_overruns++] = rec->events[e];
+	}
+	qsort(overruns, (size_t)n_overruns, sizeof *overruns, cmp_event_time);
+	for (long k = 0, e = 0; k <= n && (k == 0 || rec->t_s[k] <= last_event + 1e-9); k++) {
+		for (; e < n_overruns && overruns[e].t_s < rec->t_s[k] - 1e-9; e++)
+			skipped += overruns[e].value;
+		off[k] = rec->t_s[k] - rec->t_s[0] - T * ((double)k + skipped);
+		covered = k + 1;
+	}
+	free(overruns);
 	qsort(err, (size_t)n, sizeof *err, cmp_double);
 	r->period_err_p50_s = err[(n - 1) / 2];
 	r->period_err_p99_s = err[(long)ceil(0.99 * (double)n) - 1];
 	r->period_err_max_s = err[n - 1];
 	free(err);
 	{
-		/* Drift: the median offset of the last tenth of the rows against the first
+		/* Drift: the median lateness of the last tenth of the rows against the first
 		 * tenth's, so one late cycle (the last one, say) is no drift. */
-		long m = (n + 1) / 10 > 0 ? (n + 1) / 10 : 1;
+		long m = covered / 10 > 0 ? covered / 10 : 1;
 		qsort(off, (size_t)m, sizeof *off, cmp_double);
-		qsort(off + n + 1 - m, (size_t)m, sizeof *off, cmp_double);
-		r->drift_s = off[n + 1 - m + m / 2] - off[m / 2];
+		qsort(off + covered - m, (size_t)m, sizeof *off, cmp_double);
+		r->drift_s = off[covered - m + m / 2] - off[m / 2];
 	}
 	free(off);
 	r->applicable[AMB_CHECK_TIMING] = 1;
