@@ -45,6 +45,8 @@ void amb_strbuf_printf(struct amb_strbuf *b, const char *fmt, ...) __attribute__
 /* Shortest decimal that reads back as exactly the same double. */
 void amb_strbuf_double(struct amb_strbuf *b, double v);
 
+/* amb_read_file, and on failure d says "cannot read: REASON" for path (errno kept). */
+char *amb_read_file_diag(const char *path, size_t *len, struct amb_diag *d);
 /* Names in dir ending with suffix; *names malloc'd. Count, or -1/errno. */
 int amb_list_dir(const char *dir, const char *suffix, char ***names);
 void amb_list_free(char **names, int n);
