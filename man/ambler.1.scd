@@ -105,9 +105,11 @@ puppet's preset of that name, if it has one); *h* *l* heavier, lighter; *o*
 
 Judge a recording of *ambler run*: every goal inside the calibrated range,
 every step within the velocity and acceleration limits, cycle timing,
-tracking of goal by present position, continuity through parameter changes,
-soft start from the present pose, no faults; and, with *--against*, the
-largest deviation per servo from a reference recording. Exit status 0 only
+stalls, tracking of goal by present position, continuity through parameter
+changes (from the events and from the goals themselves), soft start from the
+positions read before torque-on, no faults (from the events and from missed
+reads); and, with *--against*, the largest deviation per servo from a
+reference recording in goals and present positions, and its events. Exit status 0 only
 when everything holds, 1 when a check fails.
 
 *--puppet* _FILE_
@@ -127,6 +129,18 @@ when everything holds, 1 when a check fails.
 
 *--timing* _FRACTION_
 	Allowed p99 period error, as a fraction of the period (default 0.25).
+
+*--stall* _PERIODS_
+	Longest allowed gap between two cycles of a real-time run, in control
+	periods (default 2); a longer gap fails the timing check and is named
+	with the time it came. Not judged on a run made with *--no-realtime*.
+
+*--present-tolerance* _TICKS_
+	Allowed deviation of present positions from the reference (default 2).
+
+*--event-tolerance* _S_
+	Allowed deviation of an event's time from the reference's (default two
+	control periods).
 
 *--rate* _HZ_
 	Control rate, 1..2000 (default: from the recording's events).

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 #include "ambler/check.h"
+#include "ambler/safety.h"
 
 #include <errno.h>
 #include <math.h>
@@ -33,9 +34,6 @@ void amb_check_defaults(struct amb_check_opts *o)
 	o->present_tolerance_ticks = 2;
 	o->event_tolerance_s = 0;
 }
-
-/* Soft moves plan within this fraction of the limits (src/hw/loop.c). */
-#define SOFT_FRACTION 0.5
 
 #define G(rec, row, i) ((rec)->goal[(row) * (rec)->n_servos + (i)])
 #define P(rec, row, i) ((rec)->present[(row) * (rec)->n_servos + (i)])
@@ -631,8 +629,8 @@ static void check_soft_start(struct amb_check_report *r, const struct amb_record
 		struct amb_check_servo *s = &r->servo[i];
 		double prev = s->start_ticks, prev_step = 0, last = s->start_ticks;
 		long k;
-		s->soft_step_limit = SOFT_FRACTION * (s->step_limit - 1) + 1;
-		s->soft_accel_limit = SOFT_FRACTION * (s->accel_limit - 2) + 2;
+		s->soft_step_limit = AMB_SOFT_FRACTION * (s->step_limit - 1) + 1;
+		s->soft_accel_limit = AMB_SOFT_FRACTION * (s->accel_limit - 2) + 2;
 		s->soft_max_step = s->soft_max_accel = 0;
 		s->start_gap = fabs(G(rec, 0, col[i]) - s->start_ticks);
 		for (k = 0;
