@@ -6,7 +6,6 @@
 #include "ambler/proto.h"
 #include "ambler/sim.h"
 
-#include <ctype.h>
 #include <errno.h>
 #include <getopt.h>
 #include <signal.h>
@@ -145,28 +144,6 @@ static int parse(int argc, char **argv, struct config *c)
 	return 0;
 }
 
-/* The servo ids a fault SPEC names ("3:noreply", "1-4:crc") into lo..hi;
- * 0 when it names none ("all:...", "drop=..."). */
-static int fault_ids(const char *spec, long *lo, long *hi)
-{
-	char *end;
-	if (!isdigit((unsigned char)spec[0]))
-		return 0;
-	*lo = *hi = strtol(spec, &end, 10);
-	if (*end == '-' && isdigit((unsigned char)end[1]))
-		*hi = strtol(end + 1, &end, 10);
-	return *end == ':';
-}
-
-/* 1 when a servo of the chain has an id in lo..hi. */
-static int in_chain(const struct amb_sim *sim, long lo, long hi)
-{
-	for (int i = 0; i < amb_sim_count(sim); i++)
-		if (amb_sim_id_at(sim, i) >= lo && amb_sim_id_at(sim, i) <= hi)
-			return 1;
-	return 0;
-}
-
 int cmd_sim(int argc, char **argv)
 {
 	struct config c;
@@ -213,15 +190,12 @@ int cmd_sim(int argc, char **argv)
 		amb_sim_seed(sim, (uint64_t)c.seed);
 	for (int i = 0; i < c.nfaults; i++) {
 		struct amb_diag d;
-		long lo, hi;
-		if (fault_ids(c.faults[i], &lo, &hi) && !in_chain(sim, lo, hi)) {
-			amb_sim_free(sim);
-			return cli_usage_error("--fault '%s': no such servo in the chain (--ids %s)", c.faults[i],
-					       c.ids);
-		}
 		memset(&d, 0, sizeof d);
-		if (amb_sim_fault(sim, c.faults[i], &d)) {
+		if (amb_sim_fault_on_chain(sim, c.faults[i], &d)) {
+			int err = errno;
 			amb_sim_free(sim);
+			if (err == ENOENT) /* d.msg: "fault 'SPEC': no such servo in the chain" */
+				return cli_usage_error("--%s (--ids %s)", d.msg, c.ids);
 			return cli_usage_error("--fault: %s", d.msg);
 		}
 	}

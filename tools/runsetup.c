@@ -140,8 +140,13 @@ int run_open_bus(struct run_setup *rs, const struct run_options *o)
 			}
 		for (int i = 0; i < o->n_faults; i++) {
 			struct amb_diag d = {0};
-			if (amb_sim_fault(rs->sim, o->faults[i], &d) < 0) {
-				cli_error("--sim-fault '%s': %s", o->faults[i], d.msg);
+			/* the rule of ambler sim: a fault no servo can take never fires */
+			if (amb_sim_fault_on_chain(rs->sim, o->faults[i], &d) < 0) {
+				if (errno == ENOENT)
+					cli_error("--sim-fault '%s': no such servo in the chain (the "
+						  "servos of %s)", o->faults[i], p->file);
+				else
+					cli_error("--sim-fault '%s': %s", o->faults[i], d.msg);
 				run_close(rs);
 				return CLI_EXIT_USAGE;
 			}

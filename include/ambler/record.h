@@ -36,6 +36,27 @@ struct amb_recorder;
  */
 AMB_API struct amb_recorder *amb_recorder_open(const char *csv_path, const char *events_path,
 					       const struct amb_puppet *p, struct amb_diag *d);
+
+/**
+ * Like amb_recorder_open(), but an existing recording is kept until
+ * amb_recorder_commit(): both files are written under staged names (the
+ * path with ".partial" appended) and renamed over the real ones by the
+ * commit; amb_recorder_close() without a commit removes them. A path that
+ * names a device or FIFO is written in place; a directory is refused
+ * (EISDIR). For a run that may be refused after the files are opened.
+ * @return NULL with errno (and d filled) on failure.
+ */
+AMB_API struct amb_recorder *amb_recorder_open_staged(const char *csv_path,
+						      const char *events_path,
+						      const struct amb_puppet *p,
+						      struct amb_diag *d);
+
+/**
+ * Put the staged files in place (rename; rows queued so far stay in them and
+ * later rows follow). A no-op when nothing is staged.
+ * @return 0, or -1 with errno (and d filled); the files stay staged then.
+ */
+AMB_API int amb_recorder_commit(struct amb_recorder *r, struct amb_diag *d);
 /**
  * Write one row. goal and present hold one value per servo; present_ok[i] 0
  * leaves servo i's present cell empty. @return 0, or -1 with errno.
@@ -51,7 +72,8 @@ AMB_API int amb_recorder_event(struct amb_recorder *r, const struct amb_event *e
 AMB_API int amb_recorder_drain(struct amb_recorder *r, struct amb_event_ring *ring);
 /** Rows written so far. */
 AMB_API long amb_recorder_rows(const struct amb_recorder *r);
-/** Write what is queued, stop the writer, close both files. @return 0, or -1 with errno when a
+/** Write what is queued, stop the writer, close both files (removing them
+ * if they were staged and never committed). @return 0, or -1 with errno when a
  * write had failed. */
 AMB_API int amb_recorder_close(struct amb_recorder *r);
 

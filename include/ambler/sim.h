@@ -94,6 +94,13 @@ AMB_API uint32_t amb_sim_baud(const struct amb_sim *sim);
  * @return 0, or -1 with EINVAL and d->msg saying what is wrong.
  */
 AMB_API int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d);
+/**
+ * Like amb_sim_fault(), for a chain that is complete: a fault whose target
+ * (an id or a range) names no servo of the chain is refused with ENOENT, as
+ * it could never fire. "all" and bus faults are always accepted.
+ * @return 0, or -1 with errno (EINVAL, ENOENT) and d->msg saying what is wrong.
+ */
+AMB_API int amb_sim_fault_on_chain(struct amb_sim *sim, const char *spec, struct amb_diag *d);
 /** Remove every fault (alarms already raised stay until reboot). */
 AMB_API void amb_sim_fault_clear(struct amb_sim *sim);
 

@@ -10,12 +10,30 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
-#define ROW_MAX (32 + AMB_PUPPET_MAX_SERVOS * 24)
+/*
+ * The longest line of each kind, from the declared limits: the recorder
+ * formats every line into one buffer of the longest, so no puppet the
+ * format allows can overrun it.
+ */
+#define FIXED_CHARS 21 /* put_fixed: '-', 13 digits (|v| <= 9e12), '.', 6 decimals */
+#define INT_CHARS 11   /* an int32_t or int: '-' and 10 digits */
+#define KIND_CHARS 23  /* an event kind name, cut to this */
+#define HEADER_MAX (3 + AMB_PUPPET_MAX_SERVOS * (2 * (AMB_LABEL_MAX - 1) + 2 + 5 + 8) + 1)
+#define ROW_MAX (FIXED_CHARS + AMB_PUPPET_MAX_SERVOS * (2 + 2 * INT_CHARS) + 1)
+#define EVENT_MAX                                                                                  \
+	(FIXED_CHARS + 1 + INT_CHARS + 1 + (AMB_LABEL_MAX - 1) + 1 + KIND_CHARS + 1 +              \
+	 FIXED_CHARS + 1 + (AMB_EVENT_DETAIL_MAX - 1) + 1)
+#define MAX2(a, b) ((a) > (b) ? (a) : (b))
+#define LINE_MAX_CHARS MAX2(HEADER_MAX, MAX2(ROW_MAX, EVENT_MAX))
 /* A few seconds of rows: the writer falls that far behind only when the disk stalls. */
 #define QUEUE_BYTES (1u << 20)
+_Static_assert(QUEUE_BYTES >= 64 * LINE_MAX_CHARS, "the queue holds many of the longest lines");
+/* A staged file's name: the final one and this (see docs/recording.md). */
+#define STAGED_SUFFIX ".partial"
 
 /*
  * Rows and events go into queues of whole lines that a writer thread of
@@ -38,8 +56,13 @@ struct amb_recorder {
 	pthread_t writer;
 	int ids[AMB_PUPPET_MAX_SERVOS];
 	char labels[AMB_PUPPET_MAX_SERVOS][AMB_LABEL_MAX];
-	char row[ROW_MAX > 512 ? ROW_MAX : 512];
+	char *final_path[2], *staged_path[2]; /* staged: NULL once in place (or never staged) */
+	char row[LINE_MAX_CHARS];
 };
+_Static_assert(sizeof ((struct amb_recorder *)0)->row >= HEADER_MAX &&
+		   sizeof ((struct amb_recorder *)0)->row >= ROW_MAX &&
+		   sizeof ((struct amb_recorder *)0)->row >= EVENT_MAX,
+	       "a recorder line holds the header, a row and an event of the largest puppet");
 
 static int write_all(int fd, const char *buf, size_t len)
 {
@@ -116,6 +139,14 @@ static char *put_str(char *o, const char *s)
 	return o;
 }
 
+/* At most max characters of s: a name from outside our tables stays in bounds. */
+static char *put_strn(char *o, const char *s, size_t max)
+{
+	while (*s && max--)
+		*o++ = *s++;
+	return o;
+}
+
 static char *put_long(char *o, long v)
 {
 	char tmp[24];
@@ -156,36 +187,78 @@ static char *put_fixed(char *o, double v)
 	return o;
 }
 
-struct amb_recorder *amb_recorder_open(const char *csv_path, const char *events_path,
-				       const struct amb_puppet *p, struct amb_diag *d)
+/*
+ * Where a file of the recording goes while the run has not started: an
+ * existing regular file (or none) is written under a staged name beside it
+ * and renamed over it once the run starts, so a run refused before that
+ * leaves the old recording as it was. A device or a FIFO (/dev/null, a pipe)
+ * is written in place: there is nothing there to keep.
+ */
+static int open_output(struct amb_recorder *r, int k, const char *path, struct amb_diag *d)
 {
-	struct amb_recorder *r = calloc(1, sizeof *r);
+	struct stat st;
+	char *real = NULL;
+	size_t n;
+	if (stat(path, &st) == 0) {
+		if (S_ISDIR(st.st_mode))
+			return amb_diag_set(d, path, 0, EISDIR, "is a directory");
+		if (!S_ISREG(st.st_mode)) {
+			r->q[k].fd = open(path, O_WRONLY | O_TRUNC | O_CLOEXEC);
+			if (r->q[k].fd < 0)
+				return amb_diag_set(d, path, 0, errno, "cannot open: %s",
+						    strerror(errno));
+			return 0;
+		}
+		/* through a symbolic link to the file it names, as writing it would */
+		real = realpath(path, NULL);
+	}
+	r->final_path[k] = real ? real : strdup(path);
+	n = strlen(r->final_path[k]) + sizeof STAGED_SUFFIX;
+	r->staged_path[k] = malloc(n);
+	if (!r->staged_path[k])
+		return amb_diag_set(d, path, 0, ENOMEM, "out of memory");
+	snprintf(r->staged_path[k], n, "%s%s", r->final_path[k], STAGED_SUFFIX);
+	/* a fresh file: never through a link left under the staged name */
+	if (unlink(r->staged_path[k]) < 0 && errno != ENOENT)
+		return amb_diag_set(d, r->staged_path[k], 0, errno, "cannot replace: %s",
+				    strerror(errno));
+	r->q[k].fd =
+	    open(r->staged_path[k], O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+	if (r->q[k].fd < 0) {
+		int err = errno;
+		free(r->staged_path[k]);
+		r->staged_path[k] = NULL; /* nothing of ours to remove */
+		return amb_diag_set(d, path, 0, err, "cannot create: %s", strerror(err));
+	}
+	return 0;
+}
+
+struct amb_recorder *amb_recorder_open_staged(const char *csv_path, const char *events_path,
+					      const struct amb_puppet *p, struct amb_diag *d)
+{
+	struct amb_recorder *r;
 	char *o;
+	if (p->n_servos < 0 || p->n_servos > AMB_PUPPET_MAX_SERVOS) {
+		amb_diag_set(d, csv_path, 0, EINVAL, "%d servos: at most %d", p->n_servos,
+			     AMB_PUPPET_MAX_SERVOS);
+		return NULL;
+	}
+	r = calloc(1, sizeof *r);
 	if (!r) {
 		amb_diag_set(d, csv_path, 0, ENOMEM, "out of memory");
 		return NULL;
 	}
-	r->q[1].fd = -1;
+	r->q[0].fd = r->q[1].fd = -1;
 	r->n = p->n_servos;
 	for (int i = 0; i < r->n; i++) {
 		r->ids[i] = p->servo[i].id;
 		memcpy(r->labels[i], p->servo[i].label, AMB_LABEL_MAX);
+		r->labels[i][AMB_LABEL_MAX - 1] = '\0';
 	}
-	r->q[0].fd = open(csv_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-	if (r->q[0].fd < 0) {
-		amb_diag_set(d, csv_path, 0, errno, "cannot create: %s", strerror(errno));
-		free(r);
+	if (open_output(r, 0, csv_path, d) < 0 ||
+	    (events_path && open_output(r, 1, events_path, d) < 0)) {
+		amb_recorder_close(r);
 		return NULL;
-	}
-	if (events_path) {
-		r->q[1].fd = open(events_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-		if (r->q[1].fd < 0) {
-			amb_diag_set(d, events_path, 0, errno, "cannot create: %s",
-				     strerror(errno));
-			close(r->q[0].fd);
-			free(r);
-			return NULL;
-		}
 	}
 	o = put_str(r->row, "t_s");
 	for (int i = 0; i < r->n; i++) {
@@ -215,6 +288,33 @@ struct amb_recorder *amb_recorder_open(const char *csv_path, const char *events_
 		return NULL;
 	}
 	r->started = 1;
+	return r;
+}
+
+int amb_recorder_commit(struct amb_recorder *r, struct amb_diag *d)
+{
+	for (int k = 0; k < 2; k++) {
+		if (!r->staged_path[k])
+			continue;
+		if (rename(r->staged_path[k], r->final_path[k]) < 0)
+			return amb_diag_set(d, r->final_path[k], 0, errno, "cannot replace: %s",
+					    strerror(errno));
+		free(r->staged_path[k]);
+		r->staged_path[k] = NULL;
+	}
+	return 0;
+}
+
+struct amb_recorder *amb_recorder_open(const char *csv_path, const char *events_path,
+				       const struct amb_puppet *p, struct amb_diag *d)
+{
+	struct amb_recorder *r = amb_recorder_open_staged(csv_path, events_path, p, d);
+	if (r && amb_recorder_commit(r, d) < 0) {
+		int err = errno;
+		amb_recorder_close(r);
+		errno = err;
+		return NULL;
+	}
 	return r;
 }
 
@@ -251,7 +351,7 @@ int amb_recorder_event(struct amb_recorder *r, const struct amb_event *ev)
 			break;
 		}
 	*o++ = ',';
-	o = put_str(o, kind ? kind : "unknown");
+	o = put_strn(o, kind ? kind : "unknown", KIND_CHARS);
 	*o++ = ',';
 	o = put_fixed(o, ev->value);
 	*o++ = ',';
@@ -320,6 +420,13 @@ int amb_recorder_close(struct amb_recorder *r)
 			err = errno;
 	if (atomic_load(&r->failed))
 		err = atomic_load(&r->failed);
+	for (int k = 0; k < 2; k++) {
+		/* never put in place: the run did not start, what was there stays */
+		if (r->staged_path[k])
+			unlink(r->staged_path[k]);
+		free(r->staged_path[k]);
+		free(r->final_path[k]);
+	}
 	free(r->q[0].buf);
 	free(r->q[1].buf);
 	free(r);

@@ -63,7 +63,8 @@ static int parse_id(const char *s, const char *end, int *out)
 	return 0;
 }
 
-int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d)
+/* Parse spec into *out; -1 with d filled when it is malformed. */
+static int parse_fault(const char *spec, struct sim_fault *out, struct amb_diag *d)
 {
 	struct sim_fault f = {.bus = 1, .id_lo = 0, .id_hi = SIM_IDS - 1, .value = 1};
 	char kind[32], value[64] = "", at[64] = "";
@@ -72,9 +73,6 @@ int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d)
 
 	if (!spec || !*spec)
 		return amb_diag_set(d, "", 0, EINVAL, "empty fault spec");
-	if (sim->nfaults >= SIM_FAULTS_MAX)
-		return amb_diag_set(d, "", 0, EINVAL, "too many faults (at most %d)",
-				    SIM_FAULTS_MAX);
 	colon = strchr(spec, ':');
 	rest = spec;
 	if (colon) {
@@ -160,8 +158,36 @@ int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d)
 			return amb_diag_set(d, "", 0, EINVAL,
 					    "fault '%s': bad time after '@' (e.g. @1.5s)", spec);
 	}
+	*out = f;
+	return 0;
+}
+
+static int add_fault(struct amb_sim *sim, const char *spec, int on_chain, struct amb_diag *d)
+{
+	struct sim_fault f;
+	int found = 0;
+	if (parse_fault(spec, &f, d) < 0)
+		return -1;
+	for (int id = f.id_lo; on_chain && !f.bus && id <= f.id_hi && !found; id++)
+		found = sim->servo[id] != NULL;
+	if (on_chain && !f.bus && !found)
+		return amb_diag_set(d, "", 0, ENOENT, "fault '%s': no such servo in the chain",
+				    spec);
+	if (sim->nfaults >= SIM_FAULTS_MAX)
+		return amb_diag_set(d, "", 0, EINVAL, "too many faults (at most %d)",
+				    SIM_FAULTS_MAX);
 	sim->faults[sim->nfaults++] = f;
 	return 0;
+}
+
+int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d)
+{
+	return add_fault(sim, spec, 0, d);
+}
+
+int amb_sim_fault_on_chain(struct amb_sim *sim, const char *spec, struct amb_diag *d)
+{
+	return add_fault(sim, spec, 1, d);
 }
 
 void amb_sim_fault_clear(struct amb_sim *sim)
