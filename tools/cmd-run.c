@@ -8,15 +8,18 @@
 #include "ambler/loop.h"
 #include "ambler/record.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
@@ -28,8 +31,9 @@ static void help(void)
 	    "Play the gait on the puppet's servos: every cycle the pose is mapped through\n"
 	    "each servo's calibration table, clamped and rate-limited, and sent as one\n"
 	    "sync write; present positions are read back. The run starts softly from\n"
-	    "where the servos are and ends softly at the rest pose (Ctrl-C: soft stop;\n"
-	    "a second Ctrl-C: torque off at once).\n\n"
+	    "where the servos are and ends softly at the rest pose (Ctrl-C, SIGTERM, a\n"
+	    "closed terminal or pipe: soft stop; a second Ctrl-C or SIGTERM: torque off\n"
+	    "at once).\n\n"
 	    "  --bus sim|PORT       the in-process simulated chain, or a serial port\n"
 	    "                       (default: the puppet file's bus.port)\n"
 	    "  --preset NAME        start from a preset of the puppet file (default: its\n"
@@ -53,14 +57,92 @@ static void help(void)
 	    "o y older, younger, + - faster, slower, space or q soft stop.\n\n" GAITOPTS_HELP);
 }
 
-static volatile sig_atomic_t interrupts, terminate;
+/*
+ * Signals. Every signal whose default would end the process (a closed
+ * terminal's SIGHUP, a closed pipe's SIGPIPE, SIGTERM, SIGQUIT, ...) ends the
+ * run as Ctrl-C does: with the soft stop and the stop policy. The handlers go
+ * in before torque goes on and stay until the run is over. A second SIGINT or
+ * SIGTERM cuts torque at once. Signals raised by a fault of the program
+ * itself (SIGSEGV, SIGABRT, ...) are left alone: nothing sane can run then.
+ * A signal that was ignored when ambler started (nohup's SIGHUP) stays ignored.
+ */
+enum signal_meaning { SIGNAL_SOFT_STOP, SIGNAL_URGENT_STOP };
+
+/* What a signal asks of a run: the one place to change that (a service's
+ * SIGHUP would reload here rather than stop). */
+static enum signal_meaning signal_meaning(int sig)
+{
+	switch (sig) {
+	case SIGINT:
+	case SIGTERM:
+		return SIGNAL_URGENT_STOP; /* a second one cuts torque */
+	case SIGHUP:			   /* the terminal closed: nobody is watching */
+	default:
+		return SIGNAL_SOFT_STOP;
+	}
+}
+
+static volatile sig_atomic_t stop_signal, urgent_signals;
 
 static void on_signal(int sig)
 {
-	if (sig == SIGINT)
-		interrupts++;
-	else
-		terminate = 1;
+	if (!stop_signal)
+		stop_signal = sig;
+	if (signal_meaning(sig) == SIGNAL_URGENT_STOP)
+		urgent_signals++;
+}
+
+/* The signals whose default action ends the process, fault signals aside. */
+static int ends_process(int sig)
+{
+	static const int named[] = {
+	    SIGHUP,  SIGINT,  SIGQUIT, SIGTERM,	  SIGPIPE, SIGALRM, SIGUSR1,
+	    SIGUSR2, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF,
+#ifdef SIGIO
+	    SIGIO,
+#endif
+#ifdef SIGPWR
+	    SIGPWR,
+#endif
+#ifdef SIGSTKFLT
+	    SIGSTKFLT,
+#endif
+	};
+	for (size_t i = 0; i < sizeof named / sizeof named[0]; i++)
+		if (sig == named[i])
+			return 1;
+	return sig >= SIGRTMIN && sig <= SIGRTMAX;
+}
+
+struct signal_guard {
+	struct sigaction old[NSIG];
+	unsigned char caught[NSIG];
+};
+
+static void signals_catch(struct signal_guard *g)
+{
+	struct sigaction sa;
+	memset(g, 0, sizeof *g);
+	memset(&sa, 0, sizeof sa);
+	sa.sa_handler = on_signal;
+	sa.sa_flags = SA_RESTART;
+	sigfillset(&sa.sa_mask); /* one handler at a time */
+	stop_signal = urgent_signals = 0;
+	for (int sig = 1; sig < NSIG; sig++) {
+		if (!ends_process(sig) || sigaction(sig, NULL, &g->old[sig]) < 0 ||
+		    g->old[sig].sa_handler == SIG_IGN)
+			continue;
+		g->caught[sig] = sigaction(sig, &sa, NULL) == 0;
+	}
+}
+
+static void signals_release(struct signal_guard *g)
+{
+	for (int sig = 1; sig < NSIG; sig++)
+		if (g->caught[sig]) {
+			sigaction(sig, &g->old[sig], NULL);
+			g->caught[sig] = 0;
+		}
 }
 
 /*
@@ -69,11 +151,18 @@ static void on_signal(int sig)
  * on standard error can never hold a cycle up.
  */
 #define PRINTER_MSGS 64
-#define PRINTER_LINE 200
+/* The status line: its fixed text and numbers, and the worst servo's label. */
+#define STATUS_MAX (160 + AMB_LABEL_MAX)
+/* A fault message: time, servo id, kind, and the event's detail. */
+#define MESSAGE_MAX (64 + AMB_EVENT_DETAIL_MAX)
+#define PRINTER_LINE (STATUS_MAX > MESSAGE_MAX ? STATUS_MAX : MESSAGE_MAX)
+_Static_assert(PRINTER_LINE >= STATUS_MAX && PRINTER_LINE >= MESSAGE_MAX,
+	       "the printer holds the status line and a fault message whole");
 
 struct printer {
 	pthread_t thread;
 	int started, tty;
+	int closed; /* standard error is gone (closed pipe, hung-up terminal): print nothing */
 	_Atomic int stop;
 	pthread_mutex_t lock; /* the status line; the loop only ever try-locks it */
 	char status[PRINTER_LINE];
@@ -102,14 +191,28 @@ static int printer_status(struct printer *p, const char *line)
 	return 1;
 }
 
+/* Print to standard error; once that fails (EPIPE, EIO) the printer goes quiet. */
+static void printer_put(struct printer *p, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+static void printer_put(struct printer *p, const char *fmt, ...)
+{
+	va_list ap;
+	if (p->closed)
+		return;
+	va_start(ap, fmt);
+	if (vfprintf(stderr, fmt, ap) < 0)
+		p->closed = 1;
+	va_end(ap);
+}
+
 static void printer_flush(struct printer *p)
 {
 	char line[PRINTER_LINE];
 	unsigned long seq;
 	unsigned tail = atomic_load_explicit(&p->tail, memory_order_relaxed);
 	while (tail != atomic_load_explicit(&p->head, memory_order_acquire)) {
-		fprintf(stderr, "%s%s: %s\n", p->tty ? "\r\033[K" : "", cli_prog,
-			p->msg[tail % PRINTER_MSGS]);
+		printer_put(p, "%s%s: %s\n", p->tty ? "\r\033[K" : "", cli_prog,
+			    p->msg[tail % PRINTER_MSGS]);
 		atomic_store_explicit(&p->tail, ++tail, memory_order_release);
 	}
 	pthread_mutex_lock(&p->lock);
@@ -119,9 +222,9 @@ static void printer_flush(struct printer *p)
 	if (seq != p->printed_seq) {
 		p->printed_seq = seq;
 		if (p->tty)
-			fprintf(stderr, "\r\033[K%s", line);
+			printer_put(p, "\r\033[K%s", line);
 		else
-			fprintf(stderr, "%s: %s\n", cli_prog, line);
+			printer_put(p, "%s: %s\n", cli_prog, line);
 	}
 }
 
@@ -162,12 +265,22 @@ struct run {
 	struct run_setup rs;
 	struct amb_loop *loop;
 	struct amb_recorder *rec;
-	int tty, quiet, handled_interrupts;
+	int tty, quiet, started;
 	double shown, rate_t0;
 	unsigned long rate_c0;
 	double rate_hz;
 	unsigned long cycles, overruns;
-	char status[160];
+	char status[STATUS_MAX];
+	/* what the command line asked for */
+	const char *record; /* NULL: no recording */
+	char events[4096];  /* the recording's events file */
+	double duration_s;
+	int realtime, priority;
+	/* what the start changed, undone at the end */
+	struct signal_guard signals;
+	struct termios saved_termios;
+	int have_termios;
+	struct amb_loop_timing tm;
 };
 
 /* Apply --change options due by gait time t, and note each as an event. */
@@ -324,14 +437,9 @@ static int hook(void *ctx, struct amb_loop *l, double t)
 		amb_loop_stop(l);
 	}
 	drain(r);
-	if (interrupts > r->handled_interrupts) {
-		r->handled_interrupts = interrupts;
-		if (interrupts >= 2)
-			amb_loop_abort(l, t);
-		else
-			amb_loop_stop(l);
-	}
-	if (terminate)
+	if (urgent_signals >= 2)
+		amb_loop_abort(l, t);
+	else if (stop_signal)
 		amb_loop_stop(l);
 	if (r->tty)
 		keys(r, t);
@@ -377,6 +485,250 @@ static void warn_if_bus_too_slow(struct run *r, double period_s, int read_every)
 			  read_every, 1.0 / period_s);
 }
 
+/* A gait option of the command line, kept until the puppet's preset is in. */
+struct gait_arg {
+	int opt;
+	const char *arg;
+};
+
+/* The puppet, its preset, then the command line's gait options over it. */
+static int load_gait(struct run *r, const struct run_options *ro, const char *preset,
+		     const struct gait_arg *gait_args, int n_gait)
+{
+	if (run_load_puppet(&r->rs, ro->puppet_path) < 0)
+		return CLI_EXIT_DATA;
+	if (!preset && r->rs.puppet.default_preset[0])
+		preset = r->rs.puppet.default_preset;
+	if (preset && run_apply_preset(&r->rs.puppet, preset, &r->g) < 0)
+		return CLI_EXIT_USAGE;
+	for (int i = 0; i < n_gait; i++)
+		if (gaitopts_option(&r->g, gait_args[i].opt, gait_args[i].arg) < 0)
+			return CLI_EXIT_USAGE;
+	return gaitopts_build(&r->g);
+}
+
+/* 1 when path is the file st describes (by identity: links and other spellings count). */
+static int same_file(const char *path, const struct stat *st)
+{
+	struct stat in;
+	return stat(path, &in) == 0 && in.st_dev == st->st_dev && in.st_ino == st->st_ino;
+}
+
+/* The input of this run that out would overwrite, or NULL. what says which. */
+static const char *input_at(const struct run *r, const struct run_options *ro,
+			    const struct stat *out, const char **what)
+{
+	static char path[4096];
+	const char *dir = r->g.motions_dir ? r->g.motions_dir : cli_data_path("motions");
+	DIR *d;
+	struct dirent *e;
+	if (same_file(ro->puppet_path, out)) {
+		*what = "the puppet file";
+		return ro->puppet_path;
+	}
+	d = opendir(dir);
+	while (d && (e = readdir(d)) != NULL) {
+		snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+		if (e->d_name[0] != '.' && same_file(path, out)) {
+			closedir(d);
+			*what = "a file of the motion library";
+			return path;
+		}
+	}
+	if (d)
+		closedir(d);
+	return NULL;
+}
+
+/*
+ * The recording's two files: where they go, and never onto an input of the
+ * run (`--record horse.yaml` would replace the puppet file with CSV).
+ */
+static int check_recording(struct run *r, const struct run_options *ro)
+{
+	const char *out[2] = {r->record, r->events}, *what, *input;
+	struct stat st;
+	if (!r->record)
+		return 0;
+	if ((size_t)amb_recording_events_path(r->record, r->events, sizeof r->events) >=
+	    sizeof r->events)
+		return cli_usage_error("--record: '%.60s...': the name is too long", r->record);
+	for (int k = 0; k < 2; k++) {
+		if (stat(out[k], &st) < 0)
+			continue; /* a new file: nothing to overwrite */
+		input = input_at(r, ro, &st, &what);
+		if (input) {
+			if (k)
+				cli_error("--record %s: its events file %s is %s of this run "
+					  "(%s): choose another name",
+					  r->record, out[k], what, input);
+			else
+				cli_error("--record %s: that is %s of this run (%s): choose "
+					  "another name",
+					  r->record, what, input);
+			return CLI_EXIT_USAGE;
+		}
+	}
+	return 0;
+}
+
+static int make_loop(struct run *r, const struct run_options *ro)
+{
+	struct amb_loop_config lc = {0};
+	struct amb_diag d = {0};
+	lc.puppet = &r->rs.puppet;
+	lc.synth = r->g.synth;
+	lc.io = r->rs.io;
+	lc.rate_hz = ro->rate_hz;
+	lc.read_every = ro->read_every;
+	lc.duration_s = r->duration_s;
+	lc.start_in_s = -1;
+	lc.advance = advance;
+	lc.advance_ctx = r;
+	r->loop = amb_loop_new(&lc, &d);
+	if (!r->loop) {
+		cli_diag(&d);
+		return CLI_EXIT_IO;
+	}
+	return 0;
+}
+
+/* Staged: an old recording stays as it was until the run has started. */
+static int open_recording(struct run *r)
+{
+	struct amb_diag d = {0};
+	if (!r->record)
+		return 0;
+	r->rec = amb_recorder_open_staged(r->record, r->events, &r->rs.puppet, &d);
+	if (!r->rec) {
+		cli_diag(&d);
+		return CLI_EXIT_IO;
+	}
+	return 0;
+}
+
+/* Keys come in one at a time, unechoed, without blocking the loop. */
+static void terminal_raw(struct run *r)
+{
+	struct termios raw;
+	if (!r->tty || tcgetattr(STDIN_FILENO, &r->saved_termios) < 0)
+		return;
+	raw = r->saved_termios;
+	raw.c_lflag &= ~(tcflag_t)(ICANON | ECHO);
+	raw.c_cc[VMIN] = 0;
+	raw.c_cc[VTIME] = 0;
+	r->have_termios = tcsetattr(STDIN_FILENO, TCSANOW, &raw) == 0;
+}
+
+static void terminal_restore(struct run *r)
+{
+	if (r->have_termios)
+		tcsetattr(STDIN_FILENO, TCSANOW, &r->saved_termios);
+	r->have_termios = 0;
+}
+
+/* A late cycle is a jerk of the puppet: ask for the CPU on time and no paging. */
+static void ask_realtime(struct run *r)
+{
+	struct sched_param sp = {.sched_priority = r->priority};
+	if (!r->realtime || r->priority <= 0)
+		return;
+	if (sched_setscheduler(0, SCHED_FIFO, &sp) < 0 && !r->quiet)
+		cli_error("no real-time priority (%s): cycles may come late", strerror(errno));
+	mlockall(MCL_CURRENT | MCL_FUTURE);
+}
+
+/*
+ * Torque on: from here until the loop is done, a signal means the soft stop.
+ * The recording is put in place only once the run has started.
+ */
+static int start(struct run *r, const struct run_options *ro)
+{
+	struct amb_diag d = {0};
+	struct amb_loop_status st;
+	signals_catch(&r->signals);
+	if (stop_signal) {
+		cli_error("stopped by signal %d before the start: torque never went on",
+			  stop_signal);
+		return CLI_EXIT_OK;
+	}
+	if (amb_loop_begin(r->loop, &d) < 0) {
+		cli_diag(&d);
+		return CLI_EXIT_IO;
+	}
+	if (r->rec && amb_recorder_commit(r->rec, &d) < 0) {
+		amb_loop_abort(r->loop, 0); /* nothing has moved yet */
+		cli_diag(&d);
+		return CLI_EXIT_IO;
+	}
+	r->started = 1;
+	if (!r->quiet)
+		warn_if_bus_too_slow(r, amb_loop_period(r->loop),
+				     ro->read_every ? ro->read_every : r->rs.puppet.read_every);
+	r->tty = !r->quiet && isatty(STDIN_FILENO) && isatty(STDERR_FILENO);
+	terminal_raw(r);
+	if (!r->quiet && printer_start(&r->printer, r->tty) < 0)
+		r->quiet = 1; /* no thread for the log: run without one rather than block */
+	ask_realtime(r);
+	if (r->rec) {
+		/* begin set every goal to where its servo was: the row at time 0 */
+		amb_loop_status(r->loop, &st);
+		amb_recorder_row(r->rec, 0, st.goal, st.present, st.present_ok);
+	}
+	return 0;
+}
+
+/* The cycles, on the clock or (--no-realtime) back to back. */
+static void play(struct run *r)
+{
+	double dt = amb_loop_period(r->loop);
+	unsigned long k = 0;
+	int state = AMB_LOOP_SOFT_START;
+	if (r->realtime) {
+		amb_loop_run(r->loop, hook, r, &r->tm);
+		return;
+	}
+	while (state != AMB_LOOP_DONE) {
+		k++;
+		state = amb_loop_cycle(r->loop, (double)k * dt);
+		hook(r, r->loop, (double)k * dt);
+	}
+	r->tm.cycles = k;
+	r->tm.period_s = dt;
+}
+
+/* The loop is done: the last events, the last status line, the summary. */
+static int report(struct run *r)
+{
+	struct amb_loop_status st;
+	drain(r);
+	amb_loop_status(r->loop, &st);
+	if (!r->quiet) {
+		/* the last word on the status line, whatever the loop managed to hand over */
+		format_status(r, &st);
+		pthread_mutex_lock(&r->printer.lock);
+		snprintf(r->printer.status, sizeof r->printer.status, "%s", r->status);
+		r->printer.status_seq++;
+		pthread_mutex_unlock(&r->printer.lock);
+	}
+	printer_stop(&r->printer);
+	terminal_restore(r);
+	if (!r->quiet && !r->printer.closed) {
+		if (r->tty)
+			fputc('\n', stderr);
+		fprintf(stderr,
+			"%s: %lu cycles at %.0f Hz, %lu overruns (%lu cycles skipped), %lu clamps, "
+			"%lu faults%s%s\n",
+			cli_prog, r->tm.cycles, 1.0 / r->tm.period_s, r->tm.overruns,
+			r->tm.cycles_skipped, st.clamps, st.faults,
+			r->record ? "; recording " : "", r->record ? r->record : "");
+		if (stop_signal)
+			fprintf(stderr, "%s: stopped by signal %d (%s)\n", cli_prog, (int)stop_signal,
+				strsignal(stop_signal));
+	}
+	return st.faults ? CLI_EXIT_IO : CLI_EXIT_OK;
+}
+
 int cmd_run(int argc, char **argv)
 {
 	static const struct option longopts[] = {
@@ -397,17 +749,10 @@ int cmd_run(int argc, char **argv)
 	};
 	static struct run r;
 	struct run_options ro;
-	struct amb_loop_config lc = {0};
-	struct amb_loop_timing tm = {0};
-	struct amb_diag d = {0};
-	struct termios saved;
 	const char *record = NULL, *preset = NULL;
-	int opt, rc, realtime = 1, have_termios = 0, n_gait = 0, priority = 50;
+	int opt, rc, realtime = 1, n_gait = 0, priority = 50;
 	double duration = 10;
-	struct {
-		int opt;
-		const char *arg;
-	} gait_args[64];
+	struct gait_arg gait_args[64];
 
 	memset(&r, 0, sizeof r);
 	run_options_init(&ro);
@@ -482,141 +827,30 @@ int cmd_run(int argc, char **argv)
 	if (optind + 1 != argc)
 		return cli_usage_error(optind < argc ? "one PUPPET only" : "missing PUPPET");
 	ro.puppet_path = argv[optind];
+	r.record = record;
+	r.duration_s = duration;
+	r.realtime = realtime;
+	r.priority = priority;
 
-	if (run_load_puppet(&r.rs, ro.puppet_path) < 0)
-		return CLI_EXIT_DATA;
-	if (!preset && r.rs.puppet.default_preset[0])
-		preset = r.rs.puppet.default_preset;
-	if (preset && run_apply_preset(&r.rs.puppet, preset, &r.g) < 0)
-		return CLI_EXIT_USAGE;
-	for (int i = 0; i < n_gait; i++)
-		if (gaitopts_option(&r.g, gait_args[i].opt, gait_args[i].arg) < 0)
-			return CLI_EXIT_USAGE;
-	rc = gaitopts_build(&r.g);
-	if (rc) {
-		gaitopts_free(&r.g);
-		return rc;
-	}
-	rc = run_open_bus(&r.rs, &ro);
-	if (rc) {
-		gaitopts_free(&r.g);
-		return rc;
-	}
-	if (!realtime && !r.rs.sim) {
-		run_close(&r.rs);
-		gaitopts_free(&r.g);
-		return cli_usage_error("--no-realtime needs the simulated bus");
-	}
-	lc.puppet = &r.rs.puppet;
-	lc.synth = r.g.synth;
-	lc.io = r.rs.io;
-	lc.rate_hz = ro.rate_hz;
-	lc.read_every = ro.read_every;
-	lc.duration_s = duration;
-	lc.start_in_s = -1;
-	lc.advance = advance;
-	lc.advance_ctx = &r;
-	r.loop = amb_loop_new(&lc, &d);
-	rc = CLI_EXIT_IO;
-	if (!r.loop) {
-		cli_diag(&d);
-		goto out;
-	}
-	if (record) {
-		char events[4096];
-		amb_recording_events_path(record, events, sizeof events);
-		r.rec = amb_recorder_open(record, events, &r.rs.puppet, &d);
-		if (!r.rec) {
-			cli_diag(&d);
-			goto out;
-		}
-	}
-	if (amb_loop_begin(r.loop, &d) < 0) {
-		cli_diag(&d);
-		goto out;
-	}
-	if (!r.quiet)
-		warn_if_bus_too_slow(&r, amb_loop_period(r.loop),
-				     ro.read_every ? ro.read_every : r.rs.puppet.read_every);
-	r.tty = !r.quiet && isatty(STDIN_FILENO) && isatty(STDERR_FILENO);
-	if (r.tty && tcgetattr(STDIN_FILENO, &saved) == 0) {
-		struct termios raw = saved;
-		raw.c_lflag &= ~(tcflag_t)(ICANON | ECHO);
-		raw.c_cc[VMIN] = 0;
-		raw.c_cc[VTIME] = 0;
-		have_termios = tcsetattr(STDIN_FILENO, TCSANOW, &raw) == 0;
-	}
-	{
-		struct sigaction sa;
-		memset(&sa, 0, sizeof sa);
-		sa.sa_handler = on_signal;
-		sigemptyset(&sa.sa_mask);
-		sigaction(SIGINT, &sa, NULL);
-		sigaction(SIGTERM, &sa, NULL);
-	}
-	if (!r.quiet && printer_start(&r.printer, r.tty) < 0)
-		r.quiet = 1; /* no thread for the log: run without one rather than block */
-	if (realtime && priority > 0) {
-		/* A late cycle is a jerk of the puppet: ask for the CPU on time and no paging. */
-		struct sched_param sp = {.sched_priority = priority};
-		if (sched_setscheduler(0, SCHED_FIFO, &sp) < 0 && !r.quiet)
-			cli_error("no real-time priority (%s): cycles may come late",
-				  strerror(errno));
-		mlockall(MCL_CURRENT | MCL_FUTURE);
-	}
-	if (r.rec) {
-		/* begin set every goal to where its servo was: the row at time 0 */
-		struct amb_loop_status st;
-		amb_loop_status(r.loop, &st);
-		amb_recorder_row(r.rec, 0, st.goal, st.present, st.present_ok);
-	}
-	if (realtime) {
-		amb_loop_run(r.loop, hook, &r, &tm);
-	} else {
-		double dt = amb_loop_period(r.loop);
-		unsigned long k = 0;
-		int state = AMB_LOOP_SOFT_START;
-		while (state != AMB_LOOP_DONE) {
-			k++;
-			state = amb_loop_cycle(r.loop, (double)k * dt);
-			hook(&r, r.loop, (double)k * dt);
-		}
-		tm.cycles = k;
-		tm.period_s = dt;
-	}
-	drain(&r);
-	if (!r.quiet) {
-		/* the last word on the status line, whatever the loop managed to hand over */
-		struct amb_loop_status st;
-		amb_loop_status(r.loop, &st);
-		format_status(&r, &st);
-		pthread_mutex_lock(&r.printer.lock);
-		snprintf(r.printer.status, sizeof r.printer.status, "%s", r.status);
-		r.printer.status_seq++;
-		pthread_mutex_unlock(&r.printer.lock);
+	rc = load_gait(&r, &ro, preset, gait_args, n_gait);
+	if (!rc)
+		rc = check_recording(&r, &ro);
+	if (!rc)
+		rc = run_open_bus(&r.rs, &ro);
+	if (!rc && !realtime && !r.rs.sim)
+		rc = cli_usage_error("--no-realtime needs the simulated bus");
+	if (!rc)
+		rc = make_loop(&r, &ro);
+	if (!rc)
+		rc = open_recording(&r);
+	if (!rc)
+		rc = start(&r, &ro);
+	if (!rc && r.started) {
+		play(&r);
+		rc = report(&r);
 	}
 	printer_stop(&r.printer);
-	if (have_termios)
-		tcsetattr(STDIN_FILENO, TCSANOW, &saved);
-	signal(SIGINT, SIG_DFL);
-	signal(SIGTERM, SIG_DFL);
-	{
-		struct amb_loop_status st;
-		amb_loop_status(r.loop, &st);
-		if (!r.quiet) {
-			if (r.tty)
-				fputc('\n', stderr);
-			fprintf(stderr,
-				"%s: %lu cycles at %.0f Hz, %lu overruns (%lu cycles skipped), %lu "
-				"clamps, %lu faults%s%s\n",
-				cli_prog, tm.cycles, 1.0 / tm.period_s, tm.overruns,
-				tm.cycles_skipped, st.clamps, st.faults,
-				record ? "; recording " : "", record ? record : "");
-		}
-		rc = st.faults ? CLI_EXIT_IO : CLI_EXIT_OK;
-	}
-out:
-	printer_stop(&r.printer);
+	terminal_restore(&r);
 	if (r.rec && amb_recorder_close(r.rec) < 0) {
 		cli_error("%s: %s", record, strerror(errno));
 		rc = CLI_EXIT_IO;
@@ -624,5 +858,7 @@ out:
 	amb_loop_free(r.loop);
 	run_close(&r.rs);
 	gaitopts_free(&r.g);
+	/* torque is off (or held, by the stop policy) and the recording is closed */
+	signals_release(&r.signals);
 	return rc;
 }
