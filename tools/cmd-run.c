@@ -64,7 +64,6 @@ static void help(void)
  * in before torque goes on and stay until the run is over. A second SIGINT or
  * SIGTERM cuts torque at once. Signals raised by a fault of the program
  * itself (SIGSEGV, SIGABRT, ...) are left alone: nothing sane can run then.
- * A signal that was ignored when ambler started (nohup's SIGHUP) stays ignored.
  */
 enum signal_meaning { SIGNAL_SOFT_STOP, SIGNAL_URGENT_STOP };
 
@@ -80,6 +79,14 @@ static enum signal_meaning signal_meaning(int sig)
 	default:
 		return SIGNAL_SOFT_STOP;
 	}
+}
+
+/* 1 for a signal that stays ignored if it was when ambler started: nohup's
+ * SIGHUP (the run outlives its terminal). Others are caught even then, as a
+ * shell ignores SIGINT for its background jobs while `kill -INT` still means stop. */
+static int keep_ignored(int sig)
+{
+	return sig == SIGHUP;
 }
 
 static volatile sig_atomic_t stop_signal, urgent_signals;
@@ -130,7 +137,7 @@ static void signals_catch(struct signal_guard *g)
 	stop_signal = urgent_signals = 0;
 	for (int sig = 1; sig < NSIG; sig++) {
 		if (!ends_process(sig) || sigaction(sig, NULL, &g->old[sig]) < 0 ||
-		    g->old[sig].sa_handler == SIG_IGN)
+		    (g->old[sig].sa_handler == SIG_IGN && keep_ignored(sig)))
 			continue;
 		g->caught[sig] = sigaction(sig, &sa, NULL) == 0;
 	}
