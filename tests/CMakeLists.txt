@@ -54,6 +54,7 @@ foreach(src IN LISTS AMBLER_FUZZERS)
   endif()
   target_link_libraries(${name} PRIVATE ambler_hw ambler_core)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE AMBLER_FUZZ_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 endforeach()
 
 # Tests that prove a path allocates nothing count the heap calls.

@@ -118,9 +118,12 @@ static void *writer_main(void *arg)
 {
 	struct amb_recorder *r = arg;
 	for (;;) {
-		int stopping = atomic_load(&r->stop);
+		int stopping;
 		while (sem_trywait(&r->wake) == 0)
 			; /* one pass writes everything posted so far */
+		/* Read after taking the posts: close's post may be among them, and its
+		 * stop must not be missed, or the wait below would never end. */
+		stopping = atomic_load(&r->stop);
 		flush_queue(r, &r->q[0]);
 		flush_queue(r, &r->q[1]);
 		if (stopping)
