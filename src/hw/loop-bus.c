@@ -8,6 +8,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* A cycle of the largest puppet is one frame each way: the sync write of its
+ * goals (address, length, then id and 4 bytes a servo) and the sync read's
+ * request (address, length, the ids). */
+_Static_assert(4 + AMB_PUPPET_MAX_SERVOS * (1 + 4) <= AMB_PACKET_PARAMS_MAX,
+	       "a pose of the largest puppet fits one sync write");
+_Static_assert(AMB_PUPPET_MAX_SERVOS <= AMB_ID_BROADCAST,
+	       "every servo of the largest puppet has an id of its own");
+
 struct bus_io {
 	struct amb_servo_io io; /* first: the io pointer is the struct's */
 	struct amb_bus *bus;
