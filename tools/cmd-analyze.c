@@ -74,10 +74,11 @@ int cmd_analyze(int argc, char **argv)
 	    {"samples", required_argument, NULL, 'n'},
 	    {"contact-tol", required_argument, NULL, 'c'},
 	    {"plot", required_argument, NULL, 'p'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.longopts = longopts, .help = help};
 	struct gait_opts g;
 	struct amb_shape shape;
 	struct amb_cycle_stats st;
@@ -87,41 +88,30 @@ int cmd_analyze(int argc, char **argv)
 	int opt, rc;
 
 	gaitopts_init(&g);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
-		int r = gaitopts_option(&g, opt, optarg);
-		if (r < 0)
-			return CLI_EXIT_USAGE;
-		if (r > 0)
-			continue;
+	while ((opt = gaitopts_getopt(&g, argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'S':
 			shape_arg = optarg;
 			break;
 		case 'a':
-			if (cli_parse_double(optarg, &at) < 0 || at < 0 || at > 1e6)
+			if (amb_parse_double(optarg, &at) < 0 || at < 0 || at > CLI_MAX_GAIT_TIME_S)
 				return cli_usage_error("--at: expected seconds in 0 .. 1e6");
 			break;
 		case 'n':
-			if (cli_parse_long(optarg, &samples) < 0 || samples < 16 || samples > 20000)
+			if (amb_parse_long(optarg, &samples) < 0 || samples < 16 || samples > 20000)
 				return cli_usage_error("--samples: expected 16 .. 20000");
 			break;
 		case 'c':
-			if (cli_parse_double(optarg, &tol) < 0 || !(tol > 0) || tol > 1)
+			if (amb_parse_double(optarg, &tol) < 0 || !(tol > 0) || tol > 1)
 				return cli_usage_error("--contact-tol: expected metres in (0, 1]");
 			break;
 		case 'p':
 			plot = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (opt < 0)
+		return cl.status;
 	rc = shapeopt_load(shape_arg, &shape);
 	if (rc)
 		return rc;

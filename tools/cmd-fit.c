@@ -6,7 +6,7 @@
 
 #include "ambler/fit.h"
 #include "ambler/thesis.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -217,7 +217,7 @@ int cmd_fit(int argc, char **argv)
 		{ "harmonics", required_argument, NULL, 'k' }, { "cycles", required_argument, NULL, 'c' },
 		{ "period", required_argument, NULL, 'p' },    { "right-offset", required_argument, NULL, 'r' },
 		{ "max-rms", required_argument, NULL, 'm' },   { "force", no_argument, NULL, 'F' },
-		{ "output", required_argument, NULL, 'o' },    { "help", no_argument, NULL, 'h' },
+		{ "output", required_argument, NULL, 'o' },    CLI_OPT_HELP,
 		{ "bvh", required_argument, NULL, 'B' },       { "frames", required_argument, NULL, 'R' },
 		{ "map", required_argument, NULL, 'M' },       { NULL, 0, NULL, 0 },
 	};
@@ -229,38 +229,39 @@ int cmd_fit(int argc, char **argv)
 	long harmonics = 8;
 	int force = 0, opt, rc = CLI_EXIT_FAIL, have_col[AMB_JOINTS] = { 0 };
 
+	struct cli_opts cl = { .shortopts = "o:h", .longopts = longopts, .help = help, .operands = -1 };
+
 	memset(&ex, 0, sizeof ex);
 	ex.gait = -1;
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'g':
-			if ((ex.gait = amb_gait_from_name(optarg)) < 0)
-				return cli_usage_error("--gait: expected walk, trot or run");
+			if (cli_parse_gait(optarg, &ex.gait))
+				return CLI_EXIT_USAGE;
 			break;
 		case 't':
 			if (cli_parse_traits(optarg, ex.traits, &ex.n_traits) < 0)
 				return CLI_EXIT_USAGE;
 			break;
 		case 'k':
-			if (cli_parse_long(optarg, &harmonics) < 0 || harmonics < 1 || harmonics > AMB_MAX_HARMONICS)
+			if (amb_parse_long(optarg, &harmonics) < 0 || harmonics < 1 || harmonics > AMB_MAX_HARMONICS)
 				return cli_usage_error("--harmonics: expected 1..%d", AMB_MAX_HARMONICS);
 			break;
 		case 'c':
-			if (cli_parse_double(optarg, &cycles) < 0 || !(cycles > 0))
+			if (amb_parse_double(optarg, &cycles) < 0 || !(cycles > 0))
 				return cli_usage_error("--cycles: expected a positive number");
 			have_cycles = 1;
 			break;
 		case 'p':
-			if (cli_parse_double(optarg, &period) < 0 || !(period > 0))
+			if (amb_parse_double(optarg, &period) < 0 || !(period > 0))
 				return cli_usage_error("--period: expected seconds > 0");
 			break;
 		case 'r':
-			if (cli_parse_double(optarg, &right_offset) < 0 || right_offset < 0 || right_offset >= 1)
+			if (amb_parse_double(optarg, &right_offset) < 0 || right_offset < 0 || right_offset >= 1)
 				return cli_usage_error("--right-offset: expected a phase in [0,1)");
 			break;
 		case 'm':
-			if (cli_parse_double(optarg, &max_rms) < 0 || !(max_rms > 0))
+			if (amb_parse_double(optarg, &max_rms) < 0 || !(max_rms > 0))
 				return cli_usage_error("--max-rms: expected degrees > 0");
 			break;
 		case 'F':
@@ -278,15 +279,14 @@ int cmd_fit(int argc, char **argv)
 		case 'M':
 			map = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (optind + (bvh ? 0 : 1) != argc)
-		return cli_usage_error(bvh ? "no SAMPLES.csv with --bvh" : "expected one SAMPLES.csv");
+	if (opt < 0)
+		return cl.status;
+	if (bvh && optind < argc)
+		return cli_usage_error("no SAMPLES.csv with --bvh");
+	if (!bvh && cli_operands(argc, argv, 1, "SAMPLES.csv"))
+		return CLI_EXIT_USAGE;
 	if (have_cycles && period > 0)
 		return cli_usage_error("give --cycles or --period, not both");
 	if ((frames || map) && !bvh)

@@ -7,7 +7,7 @@
 #include "strbuf.h"
 
 #include "ambler/kinematics.h"
-#include "core/textio.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <math.h>
@@ -331,12 +331,13 @@ int cmd_render(int argc, char **argv)
 	    {"width", required_argument, NULL, 'w'},
 	    {"output", required_argument, NULL, 'o'},
 	    {"frames", required_argument, NULL, 'F'},
-	    {"help", no_argument, NULL, 'h'},
+	    CLI_OPT_HELP,
 	    {"strides", required_argument, NULL, 'N'},
 	    {"view", required_argument, NULL, 'V'},
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
 	};
+	struct cli_opts cl = {.shortopts = "o:h", .longopts = longopts, .help = help};
 	struct gait_opts g;
 	struct render r;
 	const char *shape_arg = "horse", *out = NULL, *frames = NULL;
@@ -348,29 +349,23 @@ int cmd_render(int argc, char **argv)
 	r.duration_s = 4;
 	r.fps = 30;
 	gaitopts_init(&g);
-	optind = 1;
-	while ((opt = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
-		int x = gaitopts_option(&g, opt, optarg);
-		if (x < 0)
-			return CLI_EXIT_USAGE;
-		if (x > 0)
-			continue;
+	while ((opt = gaitopts_getopt(&g, argc, argv, &cl)) > 0) {
 		switch (opt) {
 		case 'S':
 			shape_arg = optarg;
 			break;
 		case 'd':
-			if (cli_parse_double(optarg, &r.duration_s) < 0 || !(r.duration_s > 0) ||
+			if (amb_parse_double(optarg, &r.duration_s) < 0 || !(r.duration_s > 0) ||
 			    r.duration_s > 600)
 				return cli_usage_error("--duration: expected seconds in (0, 600]");
 			have_duration = 1;
 			break;
 		case 'r':
-			if (cli_parse_double(optarg, &r.fps) < 0 || r.fps < 1 || r.fps > 120)
+			if (amb_parse_double(optarg, &r.fps) < 0 || r.fps < 1 || r.fps > 120)
 				return cli_usage_error("--fps: expected 1 .. 120");
 			break;
 		case 'N':
-			if (cli_parse_double(optarg, &strides) < 0 || !(strides > 0) ||
+			if (amb_parse_double(optarg, &strides) < 0 || !(strides > 0) ||
 			    strides > 1000)
 				return cli_usage_error("--strides: expected a number in (0, 1000]");
 			break;
@@ -397,7 +392,7 @@ int cmd_render(int argc, char **argv)
 			r.trails = 1;
 			break;
 		case 'w':
-			if (cli_parse_long(optarg, &width) < 0 || width < 100 || width > 10000)
+			if (amb_parse_long(optarg, &width) < 0 || width < 100 || width > 10000)
 				return cli_usage_error("--width: expected 100 .. 10000 pixels");
 			break;
 		case 'o':
@@ -406,15 +401,10 @@ int cmd_render(int argc, char **argv)
 		case 'F':
 			frames = optarg;
 			break;
-		case 'h':
-			help();
-			return CLI_EXIT_OK;
-		default:
-			return cli_bad_option();
 		}
 	}
-	if (optind < argc)
-		return cli_usage_error("unexpected argument '%s'", argv[optind]);
+	if (opt < 0)
+		return cl.status;
 	if (!out == !frames)
 		return cli_usage_error("give exactly one of -o FILE.svg and --frames DIR");
 	if (have_duration && strides > 0)
