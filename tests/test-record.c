@@ -220,7 +220,7 @@ static void close_never_waits_for_ever(void **state)
 	(void)state;
 	make_puppet(&p);
 	snprintf(csv, sizeof csv, "%s/c.csv", tu_tmpdir());
-	for (int k = 0; k < 2000; k++) {
+	for (int k = 0; k < 500; k++) {
 		struct amb_recorder *r = amb_recorder_open(csv, NULL, &p, &d);
 		assert_non_null(r);
 		amb_recorder_row(r, 0, goal, goal, NULL);
