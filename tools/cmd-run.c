@@ -306,7 +306,7 @@ static void advance(void *ctx, struct amb_synth *synth, double gait_t)
 	gaitopts_run_to(&r->g, gait_t);
 	for (int i = before; i < r->g.next_change; i++) {
 		const struct gait_setting *c = &r->g.change[i];
-		char detail[AMB_EVENT_DETAIL_MAX]; /* what the ring keeps */
+		char detail[96]; /* the ring keeps what fits */
 		snprintf(detail, sizeof detail, "%s=%s/%g", c->name, c->value,
 			 c->ramp_s >= 0 ? c->ramp_s : r->g.default_ramp_s);
 		amb_loop_note(r->loop, -1, -1, AMB_EV_PARAM, c->time_s, detail);
@@ -324,7 +324,7 @@ static const char *live_change(struct run *r, const char *name, double delta, in
 	struct amb_synth *s = r->g.synth;
 	int p = amb_synth_param_find(s, name);
 	double lo, hi, v;
-	char detail[AMB_EVENT_DETAIL_MAX]; /* what the ring keeps */
+	char detail[96]; /* the ring keeps what fits */
 	if (p < 0)
 		return "the motion library has no such parameter";
 	amb_synth_param_range(s, p, &lo, &hi);
