@@ -59,7 +59,8 @@ static void help(void)
 	    "  -h, --help\n\n"
 	    "Keys on a terminal: w t r walk, trot, run (with the speed of the\n"
 	    "puppet's preset of that name, if it has one), h l heavier, lighter,\n"
-	    "o y older, younger, + - faster, slower, space or q soft stop.\n\n" GAITOPTS_HELP);
+	    "o y older, younger, + - faster, slower, space or q soft stop.\n\n" GAITOPTS_HELP
+	    GAITOPTS_SHAPE_HELP);
 }
 
 /*
@@ -812,6 +813,7 @@ int cmd_run(int argc, char **argv)
 	    {"ros2", no_argument, NULL, 'D'},
 	    CLI_OPT_HELP,
 	    GAITOPTS_LONG,
+	    GAITOPTS_SHAPE_LONG, /* a puppet file names no shape: --speed-mps needs one */
 	    {NULL, 0, NULL, 0},
 	};
 	struct cli_opts cl = {.longopts = longopts, .help = help, .operands = 1, .operand = "PUPPET"};
@@ -826,7 +828,7 @@ int cmd_run(int argc, char **argv)
 	run_options_init(&ro);
 	gaitopts_init(&r.g);
 	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
-		if (opt >= GO_MOTIONS && opt <= GO_RAMP) {
+		if (opt >= GO_MOTIONS && opt < GO_END) {
 			/* kept until the puppet's preset is in: the command line wins */
 			if (n_gait == 64)
 				return cli_usage_error("too many gait options");

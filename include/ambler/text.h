@@ -47,9 +47,11 @@ AMB_API int amb_parse_long(const char *s, long *out);
 AMB_API char *amb_read_file(const char *path, size_t *len);
 
 /**
- * Write a file atomically (a temporary file, then rename), so a reader never
- * sees half of it. An existing non-regular file (FIFO, device, symbolic link)
- * is written in place. @return 0, or -1 with errno.
+ * Write a file atomically (a temporary file, fsync, then rename), so a reader
+ * never sees half of it and a failed or interrupted write leaves the old file
+ * as it was. A symbolic link to a file has its file replaced (the link stays);
+ * an existing non-regular file (FIFO, device) is written in place. Every file
+ * ambler writes whole goes through here. @return 0, or -1 with errno.
  */
 AMB_API int amb_write_file(const char *path, const char *data, size_t len);
 

@@ -2,6 +2,8 @@
 /* Creature shapes: native and thesis text formats, geometry derived from them. */
 #include "ambler/shape.h"
 
+#include "core/textio.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -302,57 +304,12 @@ int amb_shape_parse(const char *text, size_t len, const char *name, struct amb_s
 	return 0;
 }
 
-static char *read_whole(const char *path, size_t *len)
-{
-	FILE *f = fopen(path, "rb");
-	char *buf = NULL;
-	size_t n = 0, cap = 0;
-	if (!f)
-		return NULL;
-	for (;;) {
-		if (cap - n < 4096) {
-			/* shape files are small: refuse anything absurd */
-			if (cap > (16u << 20)) {
-				free(buf);
-				fclose(f);
-				errno = EFBIG;
-				return NULL;
-			}
-			char *nb = realloc(buf, cap ? cap * 2 : 8192);
-			if (!nb) {
-				free(buf);
-				fclose(f);
-				errno = ENOMEM;
-				return NULL;
-			}
-			buf = nb;
-			cap = cap ? cap * 2 : 8192;
-		}
-		size_t got = fread(buf + n, 1, cap - n, f);
-		n += got;
-		if (got == 0)
-			break;
-	}
-	if (ferror(f)) {
-		int e = errno ? errno : EIO;
-		free(buf);
-		fclose(f);
-		errno = e;
-		return NULL;
-	}
-	fclose(f);
-	*len = n;
-	return buf;
-}
-
 int amb_shape_load(const char *path, struct amb_shape *s, struct amb_diag *d)
 {
 	size_t len;
-	char *text = read_whole(path, &len);
-	if (!text) {
-		int e = errno;
-		return amb_diag_set(d, path, 0, e, "cannot read: %s", strerror(e));
-	}
+	char *text = amb_read_file_diag(path, &len, d);
+	if (!text)
+		return -1;
 	int rc = amb_shape_parse(text, len, path, s, d);
 	int e = errno;
 	free(text);
@@ -404,29 +361,18 @@ int amb_shape_save(const struct amb_shape *s, const char *path)
 {
 	size_t n = amb_shape_format(s, NULL, 0);
 	char *buf = malloc(n + 1);
-	FILE *f;
-	int ok;
+	int rc, e;
 	if (!buf) {
 		errno = ENOMEM;
 		return -1;
 	}
 	amb_shape_format(s, buf, n + 1);
-	f = fopen(path, "w");
-	if (!f) {
-		int e = errno;
-		free(buf);
-		errno = e;
-		return -1;
-	}
-	ok = fwrite(buf, 1, n, f) == n;
-	ok = (fclose(f) == 0) && ok;
+	/* atomically: a failed save leaves the old file as it was */
+	rc = amb_write_file(path, buf, n);
+	e = errno;
 	free(buf);
-	if (!ok) {
-		if (!errno)
-			errno = EIO;
-		return -1;
-	}
-	return 0;
+	errno = e;
+	return rc;
 }
 
 /* ---- thesis format (appendix A.2) ---- */
