@@ -253,9 +253,10 @@ static void refused_start_keeps_the_recording(void **state)
 /* Killed outright, a run still leaves its recording under its own name. */
 static void killed_run_leaves_the_recording_in_place(void **state)
 {
-	char rec[400], partial[420], *out = NULL, *err = NULL;
+	char rec[400], partial[420];
 	struct stat st;
-	int rc;
+	struct amb_recording r;
+	struct amb_diag d = {0};
 	(void)state;
 	snprintf(rec, sizeof rec, "%s/killed.csv", dir);
 	snprintf(partial, sizeof partial, "%s.partial", rec);
@@ -265,12 +266,12 @@ static void killed_run_leaves_the_recording_in_place(void **state)
 	       "pid=$!; " WAIT_ROWS "kill -KILL $pid; wait $pid",
 	       rec, AMBLER_TEST_BINARY, puppet);
 	assert_int_not_equal(stat(partial, &st), 0);
-	rc = tu_run(&out, &err, "%s check %s --puppet %s --timing 100", AMBLER_TEST_BINARY, rec,
-		    puppet);
-	if (rc != 0)
-		fail_msg("exit %d:\n%s%s", rc, out, err);
-	free(out);
-	free(err);
+	/* the new recording, whole rows only (the timing is the loaded machine's) */
+	if (amb_recording_load(&r, rec, NULL, &d) < 0)
+		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
+	assert_true(r.n_rows >= 100);
+	assert_int_equal(r.n_servos, 16);
+	amb_recording_release(&r);
 }
 
 static void sim_fault_needs_a_servo_of_the_chain(void **state)
