@@ -63,8 +63,8 @@ static void assert_soft_stop(const char *rec)
 	assert_non_null(strstr(ev, "stopped,0.000000,torque-off"));
 	assert_null(strstr(ev, "abort"));
 	free(ev);
-	rc = tu_run(&out, &err, "%s check %s --puppet %s --timing 100", AMBLER_TEST_BINARY, rec,
-		    puppet);
+	rc = tu_run(&out, &err, "%s check %s --puppet %s --timing 100 --stall 100",
+		    AMBLER_TEST_BINARY, rec, puppet);
 	if (rc != 0)
 		fail_msg("check exit %d:\n%s%s", rc, out, err);
 	free(out);
