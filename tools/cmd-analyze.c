@@ -23,7 +23,9 @@ static void help(void)
 	    "clearance and slip; and the body height that keeps the stance feet on the\n"
 	    "ground. A toe is in contact while it is within the contact tolerance of its\n"
 	    "lowest point in the stride.\n\n"
-	    "  --shape S          shipped preset or shape file (default horse)\n"
+	    "  --shape S          shipped preset or shape file (default horse); the motion\n"
+	    "                     examples are retargeted onto it (docs/kinematics.md)\n"
+	    "  --raw              play the examples' angles as recorded, not retargeted\n"
 	    "  --at T             analyse the stride that starts at time T, seconds (default 0;\n"
 	    "                     at most 1e6; use it after --change)\n"
 	    "  --samples N        poses per stride (default 400)\n"
@@ -74,6 +76,7 @@ int cmd_analyze(int argc, char **argv)
 	    {"samples", required_argument, NULL, 'n'},
 	    {"contact-tol", required_argument, NULL, 'c'},
 	    {"plot", required_argument, NULL, 'p'},
+	    {"raw", no_argument, NULL, 'R'},
 	    CLI_OPT_HELP,
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
@@ -85,7 +88,7 @@ int cmd_analyze(int argc, char **argv)
 	const char *shape_arg = "horse", *plot = NULL;
 	double at = 0, tol = 0;
 	long samples = 400;
-	int opt, rc;
+	int opt, rc, raw = 0;
 
 	gaitopts_init(&g);
 	while ((opt = gaitopts_getopt(&g, argc, argv, &cl)) > 0) {
@@ -108,6 +111,9 @@ int cmd_analyze(int argc, char **argv)
 		case 'p':
 			plot = optarg;
 			break;
+		case 'R':
+			raw = 1;
+			break;
 		}
 	}
 	if (opt < 0)
@@ -121,6 +127,8 @@ int cmd_analyze(int argc, char **argv)
 			sum += amb_kin_leg_length(&shape, leg) / AMB_LEGS;
 		tol = 0.002 * sum;
 	}
+	if (!raw)
+		g.retarget_to = &shape;
 	rc = gaitopts_build(&g);
 	if (rc) {
 		gaitopts_free(&g);

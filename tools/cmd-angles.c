@@ -3,6 +3,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "gaitopts.h"
+#include "shapeopt.h"
 #include "svgplot.h"
 
 #include <errno.h>
@@ -21,6 +22,8 @@ static void help(void)
 	       "  --step DT         time step, seconds (default 0.01; at most 10^7 rows)\n"
 	       "  --format csv|table\n"
 	       "  --plot FILE.svg   also draw the joint curves as an SVG chart\n"
+	       "  --shape S         the angles retargeted onto this shape, a shipped preset or\n"
+	       "                    a shape file (default: as the examples were recorded)\n"
 	       "  -h, --help\n\n" GAITOPTS_HELP);
 }
 
@@ -29,14 +32,16 @@ int cmd_angles(int argc, char **argv)
 	static const struct option longopts[] = {
 		{ "from", required_argument, NULL, 'f' }, { "to", required_argument, NULL, 't' },
 		{ "step", required_argument, NULL, 's' }, { "format", required_argument, NULL, 'F' },
-		{ "plot", required_argument, NULL, 'p' }, CLI_OPT_HELP,
+		{ "plot", required_argument, NULL, 'p' }, { "shape", required_argument, NULL, 'S' },
+		CLI_OPT_HELP,
 		GAITOPTS_LONG, { NULL, 0, NULL, 0 },
 	};
 	struct cli_opts cl = { .longopts = longopts, .help = help };
 	struct gait_opts g;
 	double from = 0.0, to = 2.0, step = 0.01, pose[AMB_JOINTS];
 	int table = 0, opt, rc;
-	const char *plot = NULL, *step_arg = "0.01";
+	const char *plot = NULL, *step_arg = "0.01", *shape_arg = NULL;
+	struct amb_shape shape;
 	double *curve = NULL; /* [rows][1 + AMB_JOINTS] for the plot */
 	long rows;
 
@@ -65,6 +70,9 @@ int cmd_angles(int argc, char **argv)
 		case 'p':
 			plot = optarg;
 			break;
+		case 'S':
+			shape_arg = optarg;
+			break;
 		}
 	}
 	if (opt < 0)
@@ -78,6 +86,12 @@ int cmd_angles(int argc, char **argv)
 			return cli_usage_error("--step %s: %.3g rows from %g to %g s, more than 10^7; "
 					       "use a larger --step", step_arg, n, from, to);
 		rows = (long)n;
+	}
+	if (shape_arg) {
+		rc = shapeopt_load(shape_arg, &shape);
+		if (rc)
+			return rc;
+		g.retarget_to = &shape;
 	}
 	rc = gaitopts_build(&g);
 	if (rc) {

@@ -47,7 +47,9 @@ static void help(void)
 	       "faces left seen from its left side (--view left), the nearer side in front. The\n"
 	       "trunk is carried level at the height that keeps the lowest stance foot\n"
 	       "on the ground line, following it over a sliding window of one stride.\n\n"
-	       "  --shape S          shipped preset or shape file (default horse)\n"
+	       "  --shape S          shipped preset or shape file (default horse); the motion\n"
+	       "                     examples are retargeted onto it (docs/kinematics.md)\n"
+	       "  --raw              play the examples' angles as recorded, not retargeted\n"
 	       "  --duration S       seconds of motion (default 4; at most 600)\n"
 	       "  --strides N        instead: N strides of the starting gait, so the animation\n"
 	       "                     loops seamlessly\n"
@@ -334,6 +336,7 @@ int cmd_render(int argc, char **argv)
 	    CLI_OPT_HELP,
 	    {"strides", required_argument, NULL, 'N'},
 	    {"view", required_argument, NULL, 'V'},
+	    {"raw", no_argument, NULL, 'R'},
 	    GAITOPTS_LONG,
 	    {NULL, 0, NULL, 0},
 	};
@@ -343,7 +346,7 @@ int cmd_render(int argc, char **argv)
 	const char *shape_arg = "horse", *out = NULL, *frames = NULL;
 	long width = 800;
 	double strides = 0;
-	int opt, rc, have_duration = 0;
+	int opt, rc, have_duration = 0, raw = 0;
 
 	memset(&r, 0, sizeof r);
 	r.duration_s = 4;
@@ -401,6 +404,9 @@ int cmd_render(int argc, char **argv)
 		case 'F':
 			frames = optarg;
 			break;
+		case 'R':
+			raw = 1;
+			break;
 		}
 	}
 	if (opt < 0)
@@ -413,6 +419,8 @@ int cmd_render(int argc, char **argv)
 	rc = shapeopt_load(shape_arg, &r.shape);
 	if (rc)
 		return rc;
+	if (!raw)
+		g.retarget_to = &r.shape;
 	rc = gaitopts_build(&g);
 	if (rc)
 		goto done;

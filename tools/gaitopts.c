@@ -2,6 +2,7 @@
 #include "gaitopts.h"
 
 #include "cli.h"
+#include "shapeopt.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -262,6 +263,11 @@ int gaitopts_build(struct gait_opts *g)
 	if (amb_motion_lib_load_dir(g->lib, dir, &d) < 0) {
 		cli_diag(&d);
 		return CLI_EXIT_DATA;
+	}
+	if (g->retarget_to) {
+		int rc = shapeopt_retarget(&g->lib, g->retarget_to);
+		if (rc)
+			return rc;
 	}
 	g->synth = amb_synth_new(g->lib, &d);
 	if (!g->synth) {

@@ -8,6 +8,7 @@
 #ifndef AMBLER_GAITOPTS_H
 #define AMBLER_GAITOPTS_H
 
+#include "ambler/shape.h"
 #include "ambler/synth.h"
 
 #include <getopt.h>
@@ -68,6 +69,9 @@ struct gait_opts {
 	char origin[320];       /* given to the settings added from now on */
 	struct amb_motion_lib *lib;
 	struct amb_synth *synth;
+	/* Play the library retargeted onto this shape (docs/kinematics.md);
+	 * NULL: the examples as they were recorded. Set before gaitopts_build(). */
+	const struct amb_shape *retarget_to;
 };
 
 void gaitopts_init(struct gait_opts *g);

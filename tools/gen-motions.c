@@ -500,7 +500,8 @@ struct fit_report {
 };
 
 static int build_example(const struct gait_facts *gf, const struct trait_rule *tr,
-			 const struct horse *h, struct amb_example *ex, struct fit_report *rep)
+			 const struct horse *h, const char *shape_name, struct amb_example *ex,
+			 struct fit_report *rep)
 {
 	static double angle[AMB_JOINTS][SAMPLES];
 	double phase[SAMPLES];
@@ -565,6 +566,7 @@ static int build_example(const struct gait_facts *gf, const struct trait_rule *t
 	snprintf(ex->source, sizeof(ex->source),
 		 "ambler gen-motions: %s %s from cited gait facts, hoof paths solved on the "
 		 "horse preset (docs/motion-data.md)", tr->label, gf->label);
+	snprintf(ex->made_on, sizeof(ex->made_on), "%s", shape_name);
 	return 0;
 }
 
@@ -702,7 +704,7 @@ int main(int argc, char **argv)
 			struct fit_report rep;
 			char path[4096];
 
-			int rc = build_example(&gaits[g], &trait_rules[t], &horse, &ex, &rep);
+			int rc = build_example(&gaits[g], &trait_rules[t], &horse, shape.name, &ex, &rep);
 
 			if (rc < 0) {
 				fprintf(stderr, "gen-motions: %s-%s: %s\n", gaits[g].label,

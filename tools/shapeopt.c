@@ -2,6 +2,7 @@
 #include "shapeopt.h"
 
 #include "cli.h"
+#include "ambler/retarget.h"
 #include "ambler/text.h"
 
 #include <errno.h>
@@ -48,6 +49,62 @@ int shapeopt_load(const char *arg, struct amb_shape *s)
 		return CLI_EXIT_DATA;
 	}
 	return 0;
+}
+
+/* Same skeleton: retargeting onto it would only add the refit's residual. */
+static int same_skeleton(const struct amb_shape *a, const struct amb_shape *b)
+{
+	return !memcmp(a->leg, b->leg, sizeof a->leg);
+}
+
+int shapeopt_retarget(struct amb_motion_lib **lib, const struct amb_shape *to)
+{
+	int n = amb_motion_lib_count(*lib), n_src = 0, rc = 0;
+	struct amb_shape *src = calloc((size_t)n + 1, sizeof *src);
+	const struct amb_shape **from = calloc((size_t)n + 1, sizeof *from);
+	struct amb_diag d = {0};
+
+	if (!src || !from) {
+		cli_error("out of memory");
+		rc = CLI_EXIT_FAIL;
+		goto out;
+	}
+	for (int i = 0; i < n; i++) {
+		const struct amb_example *ex = amb_motion_lib_get(*lib, i);
+		int k;
+		if (!ex->made_on[0])
+			continue;
+		for (k = 0; k < n_src; k++)
+			if (!strcmp(src[k].name, ex->made_on))
+				break;
+		if (k == n_src) {
+			rc = shapeopt_load(ex->made_on, &src[k]);
+			if (rc) {
+				cli_error("the %s example '%s' was made on shape '%s', which cannot be "
+					  "loaded; give --raw to play it as it is",
+					  amb_gait_name(ex->gait), ex->source, ex->made_on);
+				rc = CLI_EXIT_DATA;
+				goto out;
+			}
+			/* found by the name the example gives, whatever the file calls itself */
+			snprintf(src[k].name, sizeof src[k].name, "%s", ex->made_on);
+			n_src++;
+		}
+		if (!same_skeleton(&src[k], to))
+			from[i] = &src[k];
+	}
+	struct amb_motion_lib *re = amb_motion_lib_retarget(*lib, from, to, NULL, &d);
+	if (!re) {
+		cli_diag(&d);
+		rc = CLI_EXIT_DATA;
+		goto out;
+	}
+	amb_motion_lib_free(*lib);
+	*lib = re;
+out:
+	free(src);
+	free(from);
+	return rc;
 }
 
 int shapeopt_save(const struct amb_shape *s, const char *path)

@@ -106,6 +106,12 @@ struct amb_example {
 	int has_footfalls;
 	struct amb_footfall footfall[AMB_LEGS];
 	char source[256];         /**< free text: where the data came from */
+	/**
+	 * The shape the example was made on ("horse": a shipped preset's name),
+	 * empty when unknown. amb_example_retarget() carries the example from
+	 * it onto another shape.
+	 */
+	char made_on[64];
 };
 
 /** Evaluate one joint of an example at a phase (any real; taken mod 1). */

@@ -97,7 +97,11 @@ const struct amb_trait *amb_example_trait(const struct amb_example *ex, const ch
 /* ---- native text format ------------------------------------------------ */
 
 #define FORMAT_MAGIC "ambler-motion"
-#define FORMAT_VERSION 1
+#define FORMAT_VERSION 2
+/* Version 1 is version 2 without `made-on`; it is still read, and written
+ * when an example names no shape, so such files stay readable by older
+ * versions. */
+#define FORMAT_VERSION_1 1
 
 static int valid_name(const char *s)
 {
@@ -158,12 +162,12 @@ int amb_example_parse(const char *text, size_t len, const char *name, struct amb
 				amb_lines_error(&L, AMB_EPARSE, "%s: expected a version number", FORMAT_MAGIC);
 				goto out;
 			}
-			if (v != FORMAT_VERSION) {
+			if (v != FORMAT_VERSION && v != FORMAT_VERSION_1) {
 				amb_lines_error(&L, AMB_EVERSION, "version %g not supported (this is version %d)", v,
 						FORMAT_VERSION);
 				goto out;
 			}
-			have_magic = 1;
+			have_magic = (int)v;
 			continue;
 		}
 		/* Joint body lines must follow their joint line; anything else closes it. */
@@ -270,6 +274,23 @@ int amb_example_parse(const char *text, size_t len, const char *name, struct amb
 			have_harm = 1;
 		} else if (!strcmp(key, "source")) {
 			snprintf(ex->source, sizeof ex->source, "%s", amb_lines_rest(&L));
+		} else if (!strcmp(key, "made-on")) {
+			const char *shape = amb_lines_token(&L);
+			if (have_magic < FORMAT_VERSION) {
+				amb_lines_error(&L, AMB_EPARSE, "made-on needs '%s %d'", FORMAT_MAGIC, FORMAT_VERSION);
+				goto out;
+			}
+			if (ex->made_on[0]) {
+				amb_lines_error(&L, AMB_EPARSE, "made-on given twice");
+				goto out;
+			}
+			if (!shape || amb_lines_token(&L) || strchr(shape, '/') ||
+			    strlen(shape) >= sizeof ex->made_on) {
+				amb_lines_error(&L, AMB_EPARSE, "made-on: expected one shape name (no '/', at most %d characters)",
+						(int)sizeof ex->made_on - 1);
+				goto out;
+			}
+			snprintf(ex->made_on, sizeof ex->made_on, "%s", shape);
 		} else if (!strcmp(key, "footfall")) {
 			const char *leg = amb_lines_token(&L);
 			double v[2];
@@ -400,7 +421,7 @@ size_t amb_example_format(const struct amb_example *ex, char *buf, size_t size)
 	struct amb_strbuf b;
 	int nj = ex->has_right_offset ? AMB_SIDE_JOINTS : AMB_JOINTS;
 	amb_strbuf_init(&b, buf, size);
-	amb_strbuf_printf(&b, "%s %d\n", FORMAT_MAGIC, FORMAT_VERSION);
+	amb_strbuf_printf(&b, "%s %d\n", FORMAT_MAGIC, ex->made_on[0] ? FORMAT_VERSION : FORMAT_VERSION_1);
 	amb_strbuf_printf(&b, "gait %s\n", amb_gait_name(ex->gait));
 	for (int i = 0; i < ex->n_traits; i++)
 		amb_strbuf_printf(&b, "trait %s %s %s\n", ex->traits[i].axis, ex->traits[i].label,
@@ -410,6 +431,8 @@ size_t amb_example_format(const struct amb_example *ex, char *buf, size_t size)
 	amb_strbuf_printf(&b, "\nharmonics %d\n", ex->harmonics);
 	if (ex->source[0])
 		amb_strbuf_printf(&b, "source %s\n", ex->source);
+	if (ex->made_on[0])
+		amb_strbuf_printf(&b, "made-on %s\n", ex->made_on);
 	if (ex->has_footfalls)
 		for (int l = 0; l < AMB_LEGS; l++) {
 			amb_strbuf_printf(&b, "footfall %s ", leg_names[l]);

@@ -1,0 +1,286 @@
+/* SPDX-License-Identifier: MIT */
+/* Retargeting motion examples from the shape they were made on to another:
+ * toe paths by forward kinematics, scaled, solved again by two-link IK. */
+#include "ambler/retarget.h"
+
+#include "ambler/fit.h"
+#include "ambler/kinematics.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DEG (M_PI / 180.0)
+#define N AMB_RETARGET_SAMPLES
+
+static double wrap_pi(double a)
+{
+	return a - 2 * M_PI * floor((a + M_PI) / (2 * M_PI));
+}
+
+/* Angle of a vector from straight down, counter-clockwise (forward) positive. */
+static double dir_angle(double x, double y)
+{
+	return atan2(x, -y);
+}
+
+/* What stays fixed while one example is solved on one target. */
+struct leg_frame {
+	double len[AMB_LEG_BONES];
+	double hip_x, hip_y;	/* point 1: shoulder or hip joint */
+	double toe_x, toe_y;	/* standing toe */
+};
+
+struct work {
+	struct leg_frame src[AMB_LEGS], dst[AMB_LEGS];
+	double rest_src[AMB_JOINTS], rest_dst[AMB_JOINTS];
+	double pose[N][AMB_JOINTS];	/* the example on the source shape */
+	double toe_x[N][AMB_LEGS], toe_y[N][AMB_LEGS]; /* its toes there */
+	double out[AMB_JOINTS][N];	/* solved on the target, per joint */
+	double scale, ground_src, ground_dst;
+};
+
+static void leg_frame(const struct amb_shape *s, int leg, struct leg_frame *f)
+{
+	amb_shape_bone_lengths(s, leg, f->len);
+	f->hip_x = s->leg[leg][1].x;
+	f->hip_y = s->leg[leg][1].y;
+	f->toe_x = s->leg[leg][5].x;
+	f->toe_y = s->leg[leg][5].y;
+}
+
+/*
+ * Shoulder/hip and elbow/stifle putting the toe at (tx, ty) relative to
+ * point 1, with the distal pair q[2], q[3] given; the branch whose elbow is
+ * nearest elbow_hint. Returns 1 when the toe is out of reach (too far),
+ * 2 when the leg had to stay folded short of it, 0 when exact.
+ */
+static int solve_leg(const double len[AMB_LEG_BONES], double tx, double ty, double elbow_hint,
+		     double q[AMB_LEG_JOINTS])
+{
+	double a3 = q[2] * DEG, a4 = (q[2] + q[3]) * DEG;
+	/* elbow to toe with the bone below the elbow hanging straight down */
+	double wx = len[3] * sin(a3) + len[4] * sin(a4);
+	double wy = -len[2] - len[3] * cos(a3) - len[4] * cos(a4);
+	double r = hypot(wx, wy), alpha = dir_angle(wx, wy), l1 = len[1];
+	double c = (tx * tx + ty * ty - l1 * l1 - r * r) / (2 * l1 * r);
+	int rc = 0;
+
+	if (c > 1)
+		return 1;
+	if (c < -1) {
+		c = -1;
+		rc = 2;
+	}
+	double phi = acos(c), hint = elbow_hint * DEG;
+	if (fabs(wrap_pi(-phi - alpha - hint)) < fabs(wrap_pi(phi - alpha - hint)))
+		phi = -phi;
+	double ax = r * sin(phi), ay = -l1 - r * cos(phi); /* toe with the humerus straight down */
+	q[0] = wrap_pi(dir_angle(tx, ty) - dir_angle(ax, ay)) / DEG;
+	q[1] = wrap_pi(phi - alpha) / DEG;
+	return rc;
+}
+
+/*
+ * Solve every sample with the target's ground `extra` higher in the trunk
+ * frame than planned (the trunk carried that much lower). Returns the
+ * number of poses out of reach; counts the folded ones.
+ */
+static int solve_all(struct work *w, double extra, int *folded)
+{
+	int far = 0;
+	*folded = 0;
+	for (int i = 0; i < N; i++)
+		for (int leg = 0; leg < AMB_LEGS; leg++) {
+			const struct leg_frame *s = &w->src[leg], *d = &w->dst[leg];
+			int j0 = leg * AMB_LEG_JOINTS;
+			double q[AMB_LEG_JOINTS];
+			/* the distal joints keep their rotation from the standing pose */
+			for (int j = 2; j < AMB_LEG_JOINTS; j++)
+				q[j] = w->pose[i][j0 + j] - w->rest_src[j0 + j] + w->rest_dst[j0 + j];
+			double x = d->toe_x + w->scale * (w->toe_x[i][leg] - s->toe_x);
+			double y = w->ground_dst + extra + w->scale * (w->toe_y[i][leg] - w->ground_src);
+			int rc = solve_leg(d->len, x - d->hip_x, y - d->hip_y, w->pose[i][j0 + 1], q);
+			if (rc == 1) {
+				far++;
+				continue;
+			}
+			*folded += rc == 2;
+			for (int j = 0; j < AMB_LEG_JOINTS; j++)
+				w->out[j0 + j][i] = q[j];
+		}
+	return far;
+}
+
+static int retarget(const struct amb_example *ex, const struct amb_shape *from,
+		    const struct amb_shape *to, struct amb_example *out,
+		    struct amb_retarget_info *info, struct work *w)
+{
+	struct amb_vec3 p[AMB_SHAPE_POINTS];
+	double sum_src = 0, sum_dst = 0, drop = 0, lowest[AMB_LEGS];
+
+	for (int leg = 0; leg < AMB_LEGS; leg++) {
+		leg_frame(from, leg, &w->src[leg]);
+		leg_frame(to, leg, &w->dst[leg]);
+		sum_src += amb_kin_leg_length(from, leg);
+		sum_dst += amb_kin_leg_length(to, leg);
+		lowest[leg] = INFINITY;
+	}
+	amb_shape_rest_pose(from, w->rest_src);
+	amb_shape_rest_pose(to, w->rest_dst);
+	w->scale = sum_dst / sum_src;
+
+	/* One stride on the source shape. */
+	for (int i = 0; i < N; i++) {
+		for (int j = 0; j < AMB_JOINTS; j++)
+			w->pose[i][j] = amb_series_eval(&ex->joint[j], ex->harmonics, (double)i / N);
+		amb_kin_pose(from, w->pose[i], p);
+		for (int leg = 0; leg < AMB_LEGS; leg++) {
+			const struct amb_vec3 *toe = &p[leg * AMB_LEG_POINTS + 5];
+			if (!isfinite(toe->x) || !isfinite(toe->y)) {
+				errno = EINVAL;
+				return -1;
+			}
+			w->toe_x[i][leg] = toe->x;
+			w->toe_y[i][leg] = toe->y;
+			lowest[leg] = fmin(lowest[leg], toe->y);
+		}
+	}
+	/*
+	 * The source's ground is the legs' common one (as amb_kin_analyze()),
+	 * so a leg that stays a little above it does so on the target too. The
+	 * trunk is carried as much lower than standing as on the source, in
+	 * proportion to each leg's standing shoulder or hip height.
+	 */
+	w->ground_src = 0;
+	w->ground_dst = 0;
+	for (int leg = 0; leg < AMB_LEGS; leg++)
+		w->ground_src += lowest[leg] / AMB_LEGS;
+	for (int leg = 0; leg < AMB_LEGS; leg++) {
+		const struct leg_frame *s = &w->src[leg], *d = &w->dst[leg];
+		double ratio = (d->hip_y - d->toe_y) / (s->hip_y - s->toe_y);
+		drop += (w->ground_src - s->toe_y) * ratio / AMB_LEGS;
+		w->ground_dst += d->toe_y / AMB_LEGS;
+	}
+	w->ground_dst += drop;
+
+	/* Where a leg cannot reach its path, carry the trunk lower until all do. */
+	int folded;
+	double extra = 0;
+	if (solve_all(w, 0, &folded) > 0) {
+		double lo = 0, hi = 1e-3, top = INFINITY;
+		for (int leg = 0; leg < AMB_LEGS; leg++)
+			top = fmin(top, w->dst[leg].hip_y - w->ground_dst);
+		while (hi < top && solve_all(w, hi, &folded) > 0)
+			lo = hi, hi *= 2;
+		if (!(hi < top)) {
+			errno = EINVAL; /* the legs reach nowhere near the path */
+			return -1;
+		}
+		for (int it = 0; it < 40; it++) {
+			double mid = (lo + hi) / 2;
+			if (solve_all(w, mid, &folded) > 0)
+				lo = mid;
+			else
+				hi = mid;
+		}
+		extra = hi;
+		solve_all(w, extra, &folded);
+	}
+
+	*out = *ex;
+	double phase[N], worst = 0;
+	for (int i = 0; i < N; i++)
+		phase[i] = (double)i / N;
+	for (int j = 0; j < AMB_JOINTS; j++) {
+		double rms;
+		if (amb_fit_series(phase, w->out[j], N, ex->harmonics, &out->joint[j], &rms) < 0)
+			return -1;
+		worst = fmax(worst, rms);
+	}
+	out->has_right_offset = 0;
+	out->right_offset = 0;
+	snprintf(out->made_on, sizeof out->made_on, "%s", to->name);
+	if (info) {
+		info->scale = w->scale;
+		info->body_drop_m = drop + extra;
+		info->reach_drop_m = extra;
+		info->fit_rms_deg = worst;
+		info->folded_samples = folded;
+	}
+	return 0;
+}
+
+int amb_example_retarget(const struct amb_example *ex, const struct amb_shape *from,
+			 const struct amb_shape *to, struct amb_example *out,
+			 struct amb_retarget_info *info)
+{
+	struct amb_example tmp;
+	struct work *w;
+	int rc;
+
+	if (!ex || !from || !to || !out || ex->harmonics < 1 || ex->harmonics > AMB_MAX_HARMONICS) {
+		errno = EINVAL;
+		return -1;
+	}
+	w = malloc(sizeof *w);
+	if (!w) {
+		errno = ENOMEM;
+		return -1;
+	}
+	rc = retarget(ex, from, to, &tmp, info, w);
+	free(w);
+	if (rc == 0)
+		*out = tmp;
+	return rc;
+}
+
+struct amb_motion_lib *amb_motion_lib_retarget(const struct amb_motion_lib *lib,
+						const struct amb_shape *const *from,
+						const struct amb_shape *to,
+						double *worst_fit_rms_deg, struct amb_diag *d)
+{
+	struct amb_motion_lib *out;
+	double worst = 0;
+
+	if (!lib || !from || !to) {
+		errno = EINVAL;
+		return NULL;
+	}
+	out = amb_motion_lib_new();
+	if (!out) {
+		amb_diag_set(d, to->name, 0, ENOMEM, "out of memory");
+		return NULL;
+	}
+	for (int i = 0; i < amb_motion_lib_count(lib); i++) {
+		const struct amb_example *ex = amb_motion_lib_get(lib, i);
+		struct amb_example re;
+		struct amb_retarget_info info;
+
+		if (from[i]) {
+			if (amb_example_retarget(ex, from[i], to, &re, &info) < 0) {
+				int err = errno;
+				amb_diag_set(d, ex->source[0] ? ex->source : "example", 0, err,
+					     "cannot retarget this %s example from shape %s onto %s: "
+					     "the legs cannot follow its foot paths",
+					     amb_gait_name(ex->gait), from[i]->name, to->name);
+				amb_motion_lib_free(out);
+				errno = err;
+				return NULL;
+			}
+			worst = fmax(worst, info.fit_rms_deg);
+			ex = &re;
+		}
+		if (amb_motion_lib_add(out, ex, d) < 0) {
+			int err = errno;
+			amb_motion_lib_free(out);
+			errno = err;
+			return NULL;
+		}
+	}
+	if (worst_fit_rms_deg)
+		*worst_fit_rms_deg = worst;
+	return out;
+}
