@@ -21,7 +21,7 @@ static void load_shape(const char *name, struct amb_shape *s)
 
 static void test_rest_and_neutral(void **state)
 {
-	static const char *const presets[] = {"horse", "lion", "fantasy"};
+	static const char *const presets[] = {"horse", "lion", "fantasy", "dog"};
 	(void)state;
 	for (size_t k = 0; k < sizeof presets / sizeof presets[0]; k++) {
 		struct amb_shape s, n;
