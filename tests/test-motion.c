@@ -115,7 +115,7 @@ static void test_rejects(void **state)
 			 0);
 	expect_error("", 0, "empty");
 	expect_error("hello 1\n", 1, "not an ambler motion file");
-	expect_error("ambler-motion 2\n", 1, "version 2");
+	expect_error("ambler-motion 3\n", 1, "version 3");
 	expect_error("ambler-motion 1\ngait gallop\n", 2, "gait");
 	expect_error("ambler-motion 1\ngait walk\ngait trot\n", 3, "twice");
 	expect_error("ambler-motion 1\nperiod_s -1\n", 2, "positive");
