@@ -115,28 +115,38 @@ static void test_planted_on_every_shape(void **state)
 				struct leg_row row[AMB_LEGS];
 				int order[AMB_LEGS];
 				char *out = NULL, *err = NULL;
-				int rc = tu_run(&out, &err,
-						"'%s' analyze --shape %s --gait %s --weight %d --age %d",
-						AMBLER_TEST_BINARY, shapes[k], amb_gait_name(gait),
-						corner[c][0], corner[c][1]);
+				int rc =
+				    tu_run(&out, &err,
+					   "'%s' analyze --shape %s --gait %s --weight %d --age %d",
+					   AMBLER_TEST_BINARY, shapes[k], amb_gait_name(gait),
+					   corner[c][0], corner[c][1]);
 				if (rc != 0)
-					fail_msg("analyze %s %s: %s", shapes[k], amb_gait_name(gait), err);
+					fail_msg("analyze %s %s: %s", shapes[k],
+						 amb_gait_name(gait), err);
 				parse_analyze(out, row, order);
 				for (int leg = 0; leg < AMB_LEGS; leg++) {
 					double claim = (w->footfall[leg].duty_factor +
-							a->footfall[leg].duty_factor) / 2;
-					double lift = fmax(row[leg].stance_lift, fabs(row[leg].ground));
+							a->footfall[leg].duty_factor) /
+						       2;
+					double lift =
+					    fmax(row[leg].stance_lift, fabs(row[leg].ground));
 					worst_lift = fmax(worst_lift, lift / len[leg]);
 					worst_slip = fmax(worst_slip, row[leg].slip / len[leg]);
 					worst_duty = fmax(worst_duty, fabs(row[leg].duty - claim));
-					if (lift > 0.01 * len[leg] || row[leg].slip > 0.01 * len[leg] ||
-					    fabs(row[leg].duty - claim) > 0.05 || row[leg].contacts != 1)
-						fail_msg("%s %s weight %d age %d, leg %s: stance %.4f m, "
-							 "slip %.4f m (leg %.3f m), duty %.3f (claim %.3f), "
+					if (lift > 0.01 * len[leg] ||
+					    row[leg].slip > 0.01 * len[leg] ||
+					    fabs(row[leg].duty - claim) > 0.05 ||
+					    row[leg].contacts != 1)
+						fail_msg("%s %s weight %d age %d, leg %s: stance "
+							 "%.4f m, "
+							 "slip %.4f m (leg %.3f m), duty %.3f "
+							 "(claim %.3f), "
 							 "%d contacts",
-							 shapes[k], amb_gait_name(gait), corner[c][0],
-							 corner[c][1], amb_leg_name(leg), lift, row[leg].slip,
-							 len[leg], row[leg].duty, claim, row[leg].contacts);
+							 shapes[k], amb_gait_name(gait),
+							 corner[c][0], corner[c][1],
+							 amb_leg_name(leg), lift, row[leg].slip,
+							 len[leg], row[leg].duty, claim,
+							 row[leg].contacts);
 				}
 				/*
 				 * Claimed order from the left hind's strike: each strike within
@@ -149,19 +159,24 @@ static void test_planted_on_every_shape(void **state)
 				for (int i = 0; i < AMB_LEGS; i++) {
 					pos[order[i]] = i;
 					rel[i] = fmod(w->footfall[i].strike_phase - ref + 1, 1);
-					double e = fabs(row[i].strike - w->footfall[i].strike_phase);
+					double e =
+					    fabs(row[i].strike - w->footfall[i].strike_phase);
 					e = fmin(e, 1 - e);
 					if (e > 0.05)
-						fail_msg("%s %s: %s strikes at %.3f, claimed %.3f", shapes[k],
-							 amb_gait_name(gait), amb_leg_name(i), row[i].strike,
+						fail_msg("%s %s: %s strikes at %.3f, claimed %.3f",
+							 shapes[k], amb_gait_name(gait),
+							 amb_leg_name(i), row[i].strike,
 							 w->footfall[i].strike_phase);
 				}
 				for (int x = 0; x < AMB_LEGS; x++)
 					for (int y = 0; y < AMB_LEGS; y++)
-						if (rel[x] > 0.02 && rel[x] < 0.98 && rel[y] > 0.02 &&
-						    rel[y] < 0.98 && rel[x] + 0.02 < rel[y] && pos[x] > pos[y])
-							fail_msg("%s %s: %s strikes before %s, against the "
-								 "claim", shapes[k], amb_gait_name(gait),
+						if (rel[x] > 0.02 && rel[x] < 0.98 &&
+						    rel[y] > 0.02 && rel[y] < 0.98 &&
+						    rel[x] + 0.02 < rel[y] && pos[x] > pos[y])
+							fail_msg("%s %s: %s strikes before %s, "
+								 "against the "
+								 "claim",
+								 shapes[k], amb_gait_name(gait),
 								 amb_leg_name(y), amb_leg_name(x));
 				free(out);
 				free(err);
@@ -206,23 +221,33 @@ static void test_claimed_stance_on_ground(void **state)
 				struct amb_cycle_stats st;
 				assert_non_null(syn);
 				assert_int_equal(amb_synth_init_param(syn, AMB_P_GAIT, gait), 0);
-				assert_int_equal(amb_synth_init_param(syn, amb_synth_param_find(syn, "weight"),
-								      corner[c][0]), 0);
-				assert_int_equal(amb_synth_init_param(syn, amb_synth_param_find(syn, "age"),
-								      corner[c][1]), 0);
+				assert_int_equal(
+				    amb_synth_init_param(syn, amb_synth_param_find(syn, "weight"),
+							 corner[c][0]),
+				    0);
+				assert_int_equal(
+				    amb_synth_init_param(syn, amb_synth_param_find(syn, "age"),
+							 corner[c][1]),
+				    0);
 				double period = amb_synth_period_s(syn);
 				for (int i = 0; i < n; i++) {
 					if (i > 0)
 						amb_synth_advance(syn, period / n);
 					amb_synth_pose(syn, poses + i * AMB_JOINTS);
 				}
-				assert_int_equal(amb_kin_analyze(&shape, poses, n, period, 0.001, &st, toe_y), 0);
-				const struct amb_example *w = example_at(lib, gait, "weight", corner[c][0] > 0);
-				const struct amb_example *a = example_at(lib, gait, "age", corner[c][1] > 0);
+				assert_int_equal(
+				    amb_kin_analyze(&shape, poses, n, period, 0.001, &st, toe_y),
+				    0);
+				const struct amb_example *w =
+				    example_at(lib, gait, "weight", corner[c][0] > 0);
+				const struct amb_example *a =
+				    example_at(lib, gait, "age", corner[c][1] > 0);
 				for (int leg = 0; leg < AMB_LEGS; leg++) {
 					double len = amb_kin_leg_length(&shape, leg);
 					double strike = w->footfall[leg].strike_phase;
-					double duty = (w->footfall[leg].duty_factor + a->footfall[leg].duty_factor) / 2;
+					double duty = (w->footfall[leg].duty_factor +
+						       a->footfall[leg].duty_factor) /
+						      2;
 					for (int i = 0; i < n; i++) {
 						double u = fmod((double)i / n - strike + 2, 1);
 						if (u < 0.05 * duty || u > 0.95 * duty)
@@ -230,16 +255,19 @@ static void test_claimed_stance_on_ground(void **state)
 						double h = fabs(toe_y[i * AMB_LEGS + leg]);
 						worst = fmax(worst, h / len);
 						if (h > 0.01 * len)
-							fail_msg("%s %s corner %d, %s at phase %.3f: toe %.4f m off "
-								 "the ground (leg %.3f m)", shapes[k],
-								 amb_gait_name(gait), c, amb_leg_name(leg),
-								 (double)i / n, h, len);
+							fail_msg("%s %s corner %d, %s at phase "
+								 "%.3f: toe %.4f m off "
+								 "the ground (leg %.3f m)",
+								 shapes[k], amb_gait_name(gait), c,
+								 amb_leg_name(leg), (double)i / n,
+								 h, len);
 					}
 				}
 				amb_synth_free(syn);
 			}
-		print_message("%-8s worst toe height in the claimed stances: %.3f %% of leg length\n",
-			      shapes[k], 100 * worst);
+		print_message(
+		    "%-8s worst toe height in the claimed stances: %.3f %% of leg length\n",
+		    shapes[k], 100 * worst);
 		amb_motion_lib_free(re);
 	}
 	amb_motion_lib_free(lib);
@@ -252,12 +280,13 @@ static void test_raw_stays_available(void **state)
 	int order[AMB_LEGS];
 	char *out = NULL;
 	(void)state;
-	assert_int_equal(tu_run(&out, NULL, "'%s' analyze --shape lion --gait walk --raw",
-				AMBLER_TEST_BINARY), 0);
+	assert_int_equal(
+	    tu_run(&out, NULL, "'%s' analyze --shape lion --gait walk --raw", AMBLER_TEST_BINARY),
+	    0);
 	parse_analyze(out, raw, order);
 	free(out);
-	assert_int_equal(tu_run(&out, NULL, "'%s' analyze --shape lion --gait walk",
-				AMBLER_TEST_BINARY), 0);
+	assert_int_equal(
+	    tu_run(&out, NULL, "'%s' analyze --shape lion --gait walk", AMBLER_TEST_BINARY), 0);
 	parse_analyze(out, re, order);
 	free(out);
 	for (int leg = 0; leg < AMB_LEGS; leg++) {
@@ -272,10 +301,10 @@ static void test_angles_shape(void **state)
 	char *raw = NULL, *horse = NULL, *lion = NULL;
 	(void)state;
 	assert_int_equal(tu_run(&raw, NULL, "'%s' angles --to 1", AMBLER_TEST_BINARY), 0);
-	assert_int_equal(tu_run(&horse, NULL, "'%s' angles --to 1 --shape horse",
-				AMBLER_TEST_BINARY), 0);
-	assert_int_equal(tu_run(&lion, NULL, "'%s' angles --to 1 --shape lion",
-				AMBLER_TEST_BINARY), 0);
+	assert_int_equal(
+	    tu_run(&horse, NULL, "'%s' angles --to 1 --shape horse", AMBLER_TEST_BINARY), 0);
+	assert_int_equal(tu_run(&lion, NULL, "'%s' angles --to 1 --shape lion", AMBLER_TEST_BINARY),
+			 0);
 	assert_string_equal(raw, horse);
 	assert_string_not_equal(raw, lion);
 	assert_int_equal(strlen(raw) > 1000, 1);
@@ -309,8 +338,9 @@ static void test_onto_itself(void **state)
 		for (int j = 0; j < AMB_JOINTS; j++)
 			for (int s = 0; s < 1000; s++) {
 				double ph = s / 1000.0;
-				worst = fmax(worst, fabs(amb_series_eval(&re.joint[j], re.harmonics, ph) -
-							 amb_series_eval(&ex->joint[j], ex->harmonics, ph)));
+				worst = fmax(
+				    worst, fabs(amb_series_eval(&re.joint[j], re.harmonics, ph) -
+						amb_series_eval(&ex->joint[j], ex->harmonics, ph)));
 			}
 		assert_true(worst <= info.fit_rms_deg * 4 + 1e-9);
 		assert_true(worst < 1e-6);
@@ -354,7 +384,7 @@ static void test_made_on_format(void **state)
 	static const char twice[] = "ambler-motion 2\ngait walk\nperiod_s 1\nharmonics 1\n"
 				    "made-on horse\nmade-on lion\n";
 	static const char slash[] = "ambler-motion 2\ngait walk\nperiod_s 1\nharmonics 1\n"
-				    "made-on a/b\n";
+				    "made-on ../x.shape\n";
 	struct amb_example ex, back;
 	struct amb_diag d = {0};
 	char buf[65536];
@@ -366,7 +396,7 @@ static void test_made_on_format(void **state)
 	assert_int_equal(d.line, 6);
 	assert_non_null(strstr(d.msg, "given twice"));
 	assert_int_equal(amb_example_parse(slash, sizeof slash - 1, "s.motion", &ex, &d), -1);
-	assert_non_null(strstr(d.msg, "made-on: expected one shape name"));
+	assert_non_null(strstr(d.msg, "made-on: expected one shape preset name"));
 
 	tu_make_example(&ex, AMB_TROT, "weight", "light", 0);
 	amb_example_format(&ex, buf, sizeof buf);
@@ -394,14 +424,15 @@ static void test_unknown_source_shape(void **state)
 	memcpy(m, "made-on zebra", 13);
 	tu_write_file(path, text);
 	free(text);
-	int rc = tu_run(NULL, &err, "'%s' analyze --motions '%s' --shape lion", AMBLER_TEST_BINARY,
-			dir);
+	int rc =
+	    tu_run(NULL, &err, "'%s' analyze --motions '%s' --shape lion", AMBLER_TEST_BINARY, dir);
 	assert_int_not_equal(rc, 0);
 	assert_non_null(strstr(err, "made on shape 'zebra'"));
 	assert_non_null(strstr(err, "--raw"));
 	free(err);
 	assert_int_equal(tu_run(NULL, NULL, "'%s' analyze --motions '%s' --shape lion --raw",
-				AMBLER_TEST_BINARY, dir), 0);
+				AMBLER_TEST_BINARY, dir),
+			 0);
 }
 
 int main(void)

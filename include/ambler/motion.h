@@ -107,8 +107,8 @@ struct amb_example {
 	struct amb_footfall footfall[AMB_LEGS];
 	char source[256];         /**< free text: where the data came from */
 	/**
-	 * The shape the example was made on ("horse": a shipped preset's name),
-	 * empty when unknown. amb_example_retarget() carries the example from
+	 * The shape the example was made on ("horse": a shipped preset's name,
+	 * letters, digits, '_' and '-'), empty when unknown. amb_example_retarget() carries the example from
 	 * it onto another shape.
 	 */
 	char made_on[64];

@@ -39,12 +39,12 @@ extern "C" {
 
 /** What one retarget did. */
 struct amb_retarget_info {
-	double scale;		/**< target / source leg length (sum of the four legs) */
-	double body_drop_m;	/**< the target's ground above its standing ground, in the
-				     trunk frame: how much lower the trunk is carried */
-	double reach_drop_m;	/**< part of body_drop_m added so every leg reaches */
-	double fit_rms_deg;	/**< worst joint's RMS residual of the refit */
-	int folded_samples;	/**< leg poses too folded for the path (toe left off it) */
+	double scale;	     /**< target / source leg length (sum of the four legs) */
+	double body_drop_m;  /**< the target's ground above its standing ground, in the
+				  trunk frame: how much lower the trunk is carried */
+	double reach_drop_m; /**< part of body_drop_m added so every leg reaches */
+	double fit_rms_deg;  /**< worst joint's RMS residual of the refit */
+	int folded_samples;  /**< leg poses too folded for the path (toe left off it) */
 };
 
 /**
@@ -67,10 +67,9 @@ AMB_API int amb_example_retarget(const struct amb_example *ex, const struct amb_
  * @return the library (free with amb_motion_lib_free()), or NULL with
  * errno and d filled (d->file names the example).
  */
-AMB_API struct amb_motion_lib *amb_motion_lib_retarget(const struct amb_motion_lib *lib,
-							const struct amb_shape *const *from,
-							const struct amb_shape *to,
-							double *worst_fit_rms_deg, struct amb_diag *d);
+AMB_API struct amb_motion_lib *
+amb_motion_lib_retarget(const struct amb_motion_lib *lib, const struct amb_shape *const *from,
+			const struct amb_shape *to, double *worst_fit_rms_deg, struct amb_diag *d);
 
 #ifdef __cplusplus
 }

@@ -284,9 +284,13 @@ int amb_example_parse(const char *text, size_t len, const char *name, struct amb
 				amb_lines_error(&L, AMB_EPARSE, "made-on given twice");
 				goto out;
 			}
-			if (!shape || amb_lines_token(&L) || strchr(shape, '/') ||
-			    strlen(shape) >= sizeof ex->made_on) {
-				amb_lines_error(&L, AMB_EPARSE, "made-on: expected one shape name (no '/', at most %d characters)",
+			/* a shipped preset's name: letters, digits, '_' and '-' */
+			if (!shape || amb_lines_token(&L) || strlen(shape) >= sizeof ex->made_on ||
+			    strspn(shape, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+				    strlen(shape)) {
+				amb_lines_error(&L, AMB_EPARSE,
+						"made-on: expected one shape preset name (letters, digits, '_', '-'; "
+						"at most %d characters)",
 						(int)sizeof ex->made_on - 1);
 				goto out;
 			}

@@ -29,16 +29,16 @@ static double dir_angle(double x, double y)
 /* What stays fixed while one example is solved on one target. */
 struct leg_frame {
 	double len[AMB_LEG_BONES];
-	double hip_x, hip_y;	/* point 1: shoulder or hip joint */
-	double toe_x, toe_y;	/* standing toe */
+	double hip_x, hip_y; /* point 1: shoulder or hip joint */
+	double toe_x, toe_y; /* standing toe */
 };
 
 struct work {
 	struct leg_frame src[AMB_LEGS], dst[AMB_LEGS];
 	double rest_src[AMB_JOINTS], rest_dst[AMB_JOINTS];
-	double pose[N][AMB_JOINTS];	/* the example on the source shape */
+	double pose[N][AMB_JOINTS];		       /* the example on the source shape */
 	double toe_x[N][AMB_LEGS], toe_y[N][AMB_LEGS]; /* its toes there */
-	double out[AMB_JOINTS][N];	/* solved on the target, per joint */
+	double out[AMB_JOINTS][N];		       /* solved on the target, per joint */
 	double scale, ground_src, ground_dst;
 };
 
@@ -99,10 +99,13 @@ static int solve_all(struct work *w, double extra, int *folded)
 			double q[AMB_LEG_JOINTS];
 			/* the distal joints keep their rotation from the standing pose */
 			for (int j = 2; j < AMB_LEG_JOINTS; j++)
-				q[j] = w->pose[i][j0 + j] - w->rest_src[j0 + j] + w->rest_dst[j0 + j];
+				q[j] =
+				    w->pose[i][j0 + j] - w->rest_src[j0 + j] + w->rest_dst[j0 + j];
 			double x = d->toe_x + w->scale * (w->toe_x[i][leg] - s->toe_x);
-			double y = w->ground_dst + extra + w->scale * (w->toe_y[i][leg] - w->ground_src);
-			int rc = solve_leg(d->len, x - d->hip_x, y - d->hip_y, w->pose[i][j0 + 1], q);
+			double y =
+			    w->ground_dst + extra + w->scale * (w->toe_y[i][leg] - w->ground_src);
+			int rc =
+			    solve_leg(d->len, x - d->hip_x, y - d->hip_y, w->pose[i][j0 + 1], q);
 			if (rc == 1) {
 				far++;
 				continue;
@@ -135,7 +138,8 @@ static int retarget(const struct amb_example *ex, const struct amb_shape *from,
 	/* One stride on the source shape. */
 	for (int i = 0; i < N; i++) {
 		for (int j = 0; j < AMB_JOINTS; j++)
-			w->pose[i][j] = amb_series_eval(&ex->joint[j], ex->harmonics, (double)i / N);
+			w->pose[i][j] =
+			    amb_series_eval(&ex->joint[j], ex->harmonics, (double)i / N);
 		amb_kin_pose(from, w->pose[i], p);
 		for (int leg = 0; leg < AMB_LEGS; leg++) {
 			const struct amb_vec3 *toe = &p[leg * AMB_LEG_POINTS + 5];
@@ -238,9 +242,9 @@ int amb_example_retarget(const struct amb_example *ex, const struct amb_shape *f
 }
 
 struct amb_motion_lib *amb_motion_lib_retarget(const struct amb_motion_lib *lib,
-						const struct amb_shape *const *from,
-						const struct amb_shape *to,
-						double *worst_fit_rms_deg, struct amb_diag *d)
+					       const struct amb_shape *const *from,
+					       const struct amb_shape *to,
+					       double *worst_fit_rms_deg, struct amb_diag *d)
 {
 	struct amb_motion_lib *out;
 	double worst = 0;
@@ -262,10 +266,11 @@ struct amb_motion_lib *amb_motion_lib_retarget(const struct amb_motion_lib *lib,
 		if (from[i]) {
 			if (amb_example_retarget(ex, from[i], to, &re, &info) < 0) {
 				int err = errno;
-				amb_diag_set(d, ex->source[0] ? ex->source : "example", 0, err,
-					     "cannot retarget this %s example from shape %s onto %s: "
-					     "the legs cannot follow its foot paths",
-					     amb_gait_name(ex->gait), from[i]->name, to->name);
+				amb_diag_set(
+				    d, ex->source[0] ? ex->source : "example", 0, err,
+				    "cannot retarget this %s example from shape %s onto %s: "
+				    "the legs cannot follow its foot paths",
+				    amb_gait_name(ex->gait), from[i]->name, to->name);
 				amb_motion_lib_free(out);
 				errno = err;
 				return NULL;
