@@ -427,7 +427,7 @@ static void test_unknown_source_shape(void **state)
 	int rc =
 	    tu_run(NULL, &err, "'%s' analyze --motions '%s' --shape lion", AMBLER_TEST_BINARY, dir);
 	assert_int_not_equal(rc, 0);
-	assert_non_null(strstr(err, "made on shape 'zebra'"));
+	assert_non_null(strstr(err, "made on shape 'zebra', which is not a shipped preset"));
 	assert_non_null(strstr(err, "--raw"));
 	free(err);
 	assert_int_equal(tu_run(NULL, NULL, "'%s' analyze --motions '%s' --shape lion --raw",

@@ -78,14 +78,26 @@ int shapeopt_retarget(struct amb_motion_lib **lib, const struct amb_shape *to)
 			if (!strcmp(src[k].name, ex->made_on))
 				break;
 		if (k == n_src) {
-			rc = shapeopt_load(ex->made_on, &src[k]);
-			if (rc) {
-				cli_error("the %s example '%s' was made on shape '%s', which cannot be "
-					  "loaded; give --raw to play it as it is",
-					  amb_gait_name(ex->gait), ex->source, ex->made_on);
+			const char *dir = cli_data_path("shapes");
+			char path[4096];
+			FILE *f = NULL;
+			if (dir) {
+				snprintf(path, sizeof path, "%s/%s.shape", dir, ex->made_on);
+				f = fopen(path, "r");
+			}
+			if (!f) {
+				cli_error("the %s %s example (%s) was made on shape '%s', which is not a "
+					  "shipped preset (see 'ambler shape list'); give --raw to play "
+					  "it as recorded",
+					  ex->n_traits ? ex->traits[0].label : "", amb_gait_name(ex->gait),
+					  ex->source, ex->made_on);
 				rc = CLI_EXIT_DATA;
 				goto out;
 			}
+			fclose(f);
+			rc = shapeopt_load(ex->made_on, &src[k]);
+			if (rc)
+				goto out;
 			/* found by the name the example gives, whatever the file calls itself */
 			snprintf(src[k].name, sizeof src[k].name, "%s", ex->made_on);
 			n_src++;
