@@ -183,7 +183,8 @@ static int retarget(const struct amb_example *ex, const struct amb_shape *from,
 			errno = EINVAL; /* the legs reach nowhere near the path */
 			return -1;
 		}
-		for (int it = 0; it < 40; it++) {
+		/* to a micrometre per metre of leg: far below the contact tolerance */
+		while (hi - lo > 1e-6 * sum_dst / AMB_LEGS) {
 			double mid = (lo + hi) / 2;
 			if (solve_all(w, mid, &folded) > 0)
 				lo = mid;
