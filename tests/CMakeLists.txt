@@ -14,6 +14,9 @@ if(TARGET gen-motions)
   target_compile_definitions(ambler_testutil PUBLIC AMBLER_TEST_GEN_MOTIONS="$<TARGET_FILE:gen-motions>")
 endif()
 
+# The installed library, man pages and package: tests/install/.
+add_subdirectory(install)
+
 file(GLOB AMBLER_TESTS CONFIGURE_DEPENDS test-*.c)
 if(NOT AMBLER_HAVE_ROS2)
   list(FILTER AMBLER_TESTS EXCLUDE REGEX "/test-ros2\\.c$")

@@ -419,6 +419,7 @@ int cmd_render(int argc, char **argv)
 	rc = shapeopt_load(shape_arg, &r.shape);
 	if (rc)
 		return rc;
+	gaitopts_size(&g, &r.shape);
 	if (!raw)
 		g.retarget_to = &r.shape;
 	rc = gaitopts_build(&g);
