@@ -306,6 +306,10 @@ static void test_angles_shape(void **state)
 	assert_int_equal(tu_run(&lion, NULL, "'%s' angles --to 1 --shape lion", AMBLER_TEST_BINARY),
 			 0);
 	assert_string_equal(raw, horse);
+	free(horse);
+	assert_int_equal(tu_run(&horse, NULL, "'%s' angles --to 1 --shape lion --raw",
+				AMBLER_TEST_BINARY), 0);
+	assert_string_equal(raw, horse); /* --raw: as recorded, whatever the shape */
 	assert_string_not_equal(raw, lion);
 	assert_int_equal(strlen(raw) > 1000, 1);
 	free(raw);
