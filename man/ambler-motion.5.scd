@@ -6,7 +6,8 @@ ambler-motion - the motion format of ambler: one gait example as Fourier series
 
 # DESCRIPTION
 
-A motion file (*.motion*, version 1) holds one example: one gait (walk,
+A motion file (*.motion*, version 2; version 1, without *made-on*, is
+still read) holds one example: one gait (walk,
 trot or run), one or more trait labels, and the joint rotations of one
 stride as Fourier series over a common phase. A directory of them is a
 motion library (*ambler angles --motions* _DIR_); the shipped one is in
@@ -37,8 +38,9 @@ angle(phase) = mean + sum for k = 1..K of
 Line oriented; *#* starts a comment; fields are separated by blanks. Numbers
 are written as the shortest decimal that reads back as the same double.
 
-*ambler-motion 1*
-	Magic and version: the first line.
+*ambler-motion 2*
+	Magic and version: the first line. An example without *made-on* is
+	written as version 1.
 
 *gait* walk|trot|run
 	The example's gait.
@@ -56,6 +58,11 @@ are written as the shortest decimal that reads back as the same double.
 
 *source* _TEXT_
 	Optional free text.
+
+*made-on* _SHAPE_
+	Optional (version 2): the shipped shape preset the angles were made on
+	(letters, digits, _ and -). Commands that play the gait on another shape
+	retarget the example onto it.
 
 *footfall* _LEG_ _STRIKE_ _DUTY_
 	Optional, all four legs (lf, lh, rf, rh): strike phase and duty factor.

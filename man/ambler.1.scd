@@ -210,7 +210,12 @@ The trunk is carried level at the height that keeps the lowest stance foot
 on the ground line.
 
 *--shape* _S_
-	Shipped preset or shape file (default horse).
+	Shipped preset or shape file (default horse). The motion examples are
+	retargeted onto it from the shape each was made on: the stance feet
+	stay on its ground.
+
+*--raw*
+	Play the examples' angles as recorded, not retargeted.
 
 *--duration* _S_
 	Seconds of motion (default 4; at most 600).
@@ -255,7 +260,12 @@ clearance and slip; and the body height that keeps the stance feet on the
 ground.
 
 *--shape* _S_
-	Shipped preset or shape file (default horse).
+	Shipped preset or shape file (default horse). The motion examples are
+	retargeted onto it from the shape each was made on: the stance feet
+	stay on its ground.
+
+*--raw*
+	Play the examples' angles as recorded, not retargeted.
 
 *--at* _T_
 	Analyse the stride that starts at time _T_, seconds (default 0; at most
@@ -504,8 +514,11 @@ Shared by every command that plays a gait (*run*, *angles*, *render*,
 
 *--shape* _S_
 	The creature (shipped preset or shape file) whose size sets the gait for
-	*--speed-mps* (*run*, *angles*; *render* and *analyze* take their own
-	*--shape*).
+	*--speed-mps*, and onto which the motion examples are retargeted (*run*,
+	*angles*; *render* and *analyze* take their own *--shape*).
+
+*--raw*
+	With *--shape*: the examples' angles as recorded, not retargeted.
 
 Every parameter change slews from the present value, so no change makes the
 pose jump.

@@ -67,9 +67,13 @@ AMB_API int amb_example_retarget(const struct amb_example *ex, const struct amb_
  * @return the library (free with amb_motion_lib_free()), or NULL with
  * errno and d filled (d->file names the example).
  */
-AMB_API struct amb_motion_lib *
-amb_motion_lib_retarget(const struct amb_motion_lib *lib, const struct amb_shape *const *from,
-			const struct amb_shape *to, double *worst_fit_rms_deg, struct amb_diag *d);
+/* clang-format off */
+AMB_API struct amb_motion_lib *amb_motion_lib_retarget(const struct amb_motion_lib *lib,
+							const struct amb_shape *const *from,
+							const struct amb_shape *to,
+							double *worst_fit_rms_deg,
+							struct amb_diag *d);
+/* clang-format on */
 
 #ifdef __cplusplus
 }
