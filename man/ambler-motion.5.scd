@@ -61,7 +61,7 @@ are written as the shortest decimal that reads back as the same double.
 
 *made-on* _SHAPE_
 	Optional (version 2): the shipped shape preset the angles were made on
-	(letters, digits, _ and -). Commands that play the gait on another shape
+	(letters, digits, \_ and -). Commands that play the gait on another shape
 	retarget the example onto it.
 
 *footfall* _LEG_ _STRIKE_ _DUTY_
