@@ -169,6 +169,9 @@ int gaitopts_option(struct gait_opts *g, int opt, const char *arg)
 		return add_change(g, arg);
 	case GO_SPEED_MPS:
 		return add_init(g, "speed-mps", arg);
+	case GO_RAW:
+		g->raw = 1;
+		return 1;
 	case GO_SHAPE:
 		if (!*arg) {
 			opt_error(g, "--shape: expected a shape preset or file");
@@ -356,19 +359,29 @@ int gaitopts_build(struct gait_opts *g)
 		cli_diag(&d);
 		return CLI_EXIT_DATA;
 	}
+	/* the creature of a command without its own shape: its size, and the
+	 * library retargeted onto it unless --raw */
+	const struct amb_shape *to = g->retarget_to;
+	struct amb_shape shape;
+	if (g->shape_arg) {
+		int rc = shapeopt_load(g->shape_arg, &shape);
+		if (rc)
+			return rc;
+		gaitopts_size(g, &shape);
+		if (!g->raw)
+			to = &shape;
+	}
+	if (to) {
+		int rc = shapeopt_retarget(&g->lib, to);
+		if (rc)
+			return rc;
+	}
 	g->synth = amb_synth_new(g->lib, &d);
 	if (!g->synth) {
 		if (!d.file[0])
 			snprintf(d.file, sizeof d.file, "%s", dir);
 		cli_diag(&d);
 		return CLI_EXIT_DATA;
-	}
-	if (g->shape_arg) {
-		struct amb_shape shape;
-		int rc = shapeopt_load(g->shape_arg, &shape);
-		if (rc)
-			return rc;
-		gaitopts_size(g, &shape);
 	}
 	for (int i = 0; i < g->n_init; i++) {
 		int p;

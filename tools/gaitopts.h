@@ -8,6 +8,7 @@
 #ifndef AMBLER_GAITOPTS_H
 #define AMBLER_GAITOPTS_H
 
+#include "ambler/shape.h"
 #include "ambler/synth.h"
 
 #include <getopt.h>
@@ -17,7 +18,7 @@
 
 enum {
 	GO_MOTIONS = 0x1000, GO_GAIT, GO_WEIGHT, GO_AGE, GO_TRAIT, GO_SPEED, GO_PERIOD_WALK,
-	GO_PERIOD_TROT, GO_PERIOD_RUN, GO_SPEED_MULT, GO_CHANGE, GO_RAMP, GO_SPEED_MPS, GO_SHAPE,
+	GO_PERIOD_TROT, GO_PERIOD_RUN, GO_SPEED_MULT, GO_CHANGE, GO_RAMP, GO_SPEED_MPS, GO_SHAPE, GO_RAW,
 	GO_END /* one past the last */
 };
 
@@ -37,11 +38,15 @@ enum {
 	{ "speed-mps", required_argument, NULL, GO_SPEED_MPS }
 
 /* For a command without a shape of its own (angles, run): --shape gives the
- * creature's size for --speed-mps. */
-#define GAITOPTS_SHAPE_LONG { "shape", required_argument, NULL, GO_SHAPE }
+ * creature's size for --speed-mps, and the library is retargeted onto it
+ * unless --raw. */
+#define GAITOPTS_SHAPE_LONG                                                                        \
+	{ "shape", required_argument, NULL, GO_SHAPE }, { "raw", no_argument, NULL, GO_RAW }
 #define GAITOPTS_SHAPE_HELP                                                                        \
 	"  --shape S                the creature (shipped preset or shape file) whose size\n"      \
-	"                           sets the gait for --speed-mps\n"
+	"                           sets the gait for --speed-mps; the motion examples are\n"   \
+	"                           retargeted onto it (docs/kinematics.md)\n"                   \
+	"  --raw                    with --shape: the examples' angles as recorded\n"
 
 /* Help text for the options above. */
 #define GAITOPTS_HELP                                                                              \
@@ -79,10 +84,14 @@ struct gait_opts {
 	int next_change;
 	char origin[320];       /* given to the settings added from now on */
 	const char *shape_arg;  /* --shape of a command without its own (GAITOPTS_SHAPE_LONG) */
+	int raw;                /* --raw: do not retarget onto shape_arg */
 	double hip_m;           /* the creature's hip height for --speed-mps; 0 unknown */
 	int speed_gait;         /* gait the last speed-mps chose (hysteresis), -1 none yet */
 	struct amb_motion_lib *lib;
 	struct amb_synth *synth;
+	/* Play the library retargeted onto this shape (docs/kinematics.md);
+	 * NULL: the examples as they were recorded. Set before gaitopts_build(). */
+	const struct amb_shape *retarget_to;
 };
 
 void gaitopts_init(struct gait_opts *g);

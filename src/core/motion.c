@@ -100,7 +100,11 @@ const struct amb_trait *amb_example_trait(const struct amb_example *ex, const ch
 /* ---- native text format ------------------------------------------------ */
 
 #define FORMAT_MAGIC "ambler-motion"
-#define FORMAT_VERSION 1
+#define FORMAT_VERSION 2
+/* Version 1 is version 2 without `made-on`; it is still read, and written
+ * when an example names no shape, so such files stay readable by older
+ * versions. */
+#define FORMAT_VERSION_1 1
 
 static int valid_name(const char *s)
 {
@@ -144,6 +148,7 @@ struct example_parser {
 	int have_gait, have_period, have_harm;
 	int right_mode; /* 0 not yet, 1 offset, 2 explicit */
 	int footfall_seen[AMB_LEGS], n_footfalls;
+	int version; /* of the file: FORMAT_VERSION_1 or FORMAT_VERSION */
 };
 
 /* The first line: 'ambler-motion 1'. */
@@ -159,10 +164,11 @@ static int parse_magic(struct example_parser *P, const char *key)
 	if (!tok || amb_parse_double(tok, &v) < 0 || amb_lines_token(L))
 		return amb_lines_error(L, AMB_EPARSE, "%s: expected a version number",
 				       FORMAT_MAGIC);
-	if (v != FORMAT_VERSION)
+	if (v != FORMAT_VERSION && v != FORMAT_VERSION_1)
 		return amb_lines_error(L, AMB_EVERSION,
 				       "version %g not supported (this is version %d)", v,
 				       FORMAT_VERSION);
+	P->version = (int)v;
 	return 0;
 }
 
@@ -272,6 +278,28 @@ static int parse_source(struct example_parser *P)
 	return 0;
 }
 
+/* 'made-on SHAPE' (version 2): a shipped preset's name, letters, digits, '_' and '-'. */
+static int parse_made_on(struct example_parser *P)
+{
+	struct amb_lines *L = &P->L;
+	char *made_on = P->ex->made_on;
+	const char *shape = amb_lines_token(L);
+	if (P->version < FORMAT_VERSION)
+		return amb_lines_error(L, AMB_EPARSE, "made-on needs '%s %d'", FORMAT_MAGIC,
+				       FORMAT_VERSION);
+	if (made_on[0])
+		return amb_lines_error(L, AMB_EPARSE, "made-on given twice");
+	if (!shape || amb_lines_token(L) || strlen(shape) >= sizeof P->ex->made_on ||
+	    strspn(shape, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+		strlen(shape))
+		return amb_lines_error(L, AMB_EPARSE,
+				       "made-on: expected one shape preset name (letters, digits, "
+				       "'_', '-'; at most %d characters)",
+				       (int)sizeof P->ex->made_on - 1);
+	snprintf(made_on, sizeof P->ex->made_on, "%s", shape);
+	return 0;
+}
+
 static int parse_footfall(struct example_parser *P)
 {
 	struct amb_lines *L = &P->L;
@@ -347,7 +375,7 @@ static const struct {
 } example_fields[] = {
     {"gait", parse_gait},	    {"trait", parse_trait},   {"period_s", parse_period},
     {"harmonics", parse_harmonics}, {"source", parse_source}, {"footfall", parse_footfall},
-    {"right", parse_right},	    {"joint", parse_joint},
+    {"right", parse_right},	    {"joint", parse_joint},   {"made-on", parse_made_on},
 };
 
 /* One line after the first. Joint body lines must follow their joint line; anything else closes it.
@@ -446,7 +474,8 @@ size_t amb_example_format(const struct amb_example *ex, char *buf, size_t size)
 	struct amb_strbuf b;
 	int nj = ex->has_right_offset ? AMB_SIDE_JOINTS : AMB_JOINTS;
 	amb_strbuf_init(&b, buf, size);
-	amb_strbuf_printf(&b, "%s %d\n", FORMAT_MAGIC, FORMAT_VERSION);
+	amb_strbuf_printf(&b, "%s %d\n", FORMAT_MAGIC,
+			  ex->made_on[0] ? FORMAT_VERSION : FORMAT_VERSION_1);
 	amb_strbuf_printf(&b, "gait %s\n", amb_gait_name(ex->gait));
 	for (int i = 0; i < ex->n_traits; i++)
 		amb_strbuf_printf(&b, "trait %s %s %s\n", ex->traits[i].axis, ex->traits[i].label,
@@ -456,6 +485,8 @@ size_t amb_example_format(const struct amb_example *ex, char *buf, size_t size)
 	amb_strbuf_printf(&b, "\nharmonics %d\n", ex->harmonics);
 	if (ex->source[0])
 		amb_strbuf_printf(&b, "source %s\n", ex->source);
+	if (ex->made_on[0])
+		amb_strbuf_printf(&b, "made-on %s\n", ex->made_on);
 	if (ex->has_footfalls)
 		for (int l = 0; l < AMB_LEGS; l++) {
 			amb_strbuf_printf(&b, "footfall %s ", leg_names[l]);
