@@ -255,7 +255,8 @@ static void test_dxl2_refusals(void **state)
 
 static void test_dxl2_sync_bulk(void **state)
 {
-	struct amb_sim *sim = chain("dxl2", "1-4,7", "xl430");
+	/* an XM: the bulk write example's Max Voltage Limit 160 is outside an XL430's 60..140 */
+	struct amb_sim *sim = chain("dxl2", "1-4,7", "xm430");
 	uint8_t out[256];
 	(void)state;
 	amb_sim_servo_set_present(sim, 1, 166);

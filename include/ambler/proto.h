@@ -323,6 +323,26 @@ struct amb_regs {
 	struct amb_reg present_temperature;
 	struct amb_reg moving;
 	struct amb_reg hardware_error; /**< X: Hardware Error Status; STS: servo Status bits */
+	struct amb_reg registered_instruction; /**< X: 69, AX: 44; 1 while a reg write waits */
+	struct amb_reg bus_watchdog;	       /**< X only: 98, units of 20 ms, -1 once tripped */
+	struct amb_reg temperature_limit;      /**< overheating shutdown threshold, deg C */
+	struct amb_reg min_voltage_limit;      /**< input voltage error below this */
+};
+
+/** Access of a control-table entry. */
+enum amb_access { AMB_ACCESS_R = 1, AMB_ACCESS_RW = 3 };
+
+/**
+ * One entry of a control table as the e-manual lists it: address, size,
+ * access, the Range column (min > max: no range is given, any value goes)
+ * and the Initial Value. A value is read as signed when min < 0.
+ */
+struct amb_ctl_entry {
+	uint16_t addr;
+	uint8_t size;
+	uint8_t access; /**< enum amb_access */
+	int32_t min, max;
+	int32_t init;
 };
 
 /** A servo model: its protocol, its control table and its datasheet figures. */
@@ -347,6 +367,11 @@ struct amb_model {
 	const uint32_t *bauds;	       /**< baud rate of each baud-register value (0: invalid) */
 	uint8_t nbauds;
 	struct amb_regs regs;
+	uint8_t firmware_default;	   /**< a plausible Firmware Version register value */
+	double stall_torque_nm;		   /**< stall torque at the nominal voltage */
+	double nominal_volts;		   /**< supply the datasheet figures are for */
+	const struct amb_ctl_entry *table; /**< every defined address, ascending; NULL: unknown */
+	uint16_t ntable;
 };
 
 /** @return the model by key or full name (case-insensitive), or NULL with errno ENOENT. */

@@ -80,6 +80,12 @@ AMB_API void amb_sim_seed(struct amb_sim *sim, uint64_t seed);
  * instruction is complete (late-reply faults still apply).
  */
 AMB_API void amb_sim_set_wire_timing(struct amb_sim *sim, int on);
+/**
+ * Echo on: the chain behaves like a half-duplex adapter that hands every
+ * byte the host sends back to it before any reply (each due as it leaves the
+ * line). Off by default.
+ */
+AMB_API void amb_sim_set_echo(struct amb_sim *sim, int on);
 /** Change the baud rate the wire timing uses. */
 AMB_API void amb_sim_set_baud(struct amb_sim *sim, uint32_t baud);
 /** @return the chain's baud rate. */
@@ -152,6 +158,15 @@ AMB_API int amb_sim_servo_peek(const struct amb_sim *sim, int id, unsigned addr,
 AMB_API int amb_sim_servo_set_present(struct amb_sim *sim, int id, double ticks);
 /** @return the present position of servo id in ticks (continuous), or -1 with errno. */
 AMB_API int amb_sim_servo_present(const struct amb_sim *sim, int id, double *ticks);
+/**
+ * The mass on servo id's horn at lever_m from the axis (kg, m): the load
+ * (Present Load) follows the horn's acceleration with that inertia, and the
+ * motor heats with the load. 0 (the default) is an unloaded horn.
+ * @return 0, or -1 with AMB_ENOSERVO or EINVAL.
+ */
+AMB_API int amb_sim_servo_set_mass(struct amb_sim *sim, int id, double mass_kg, double lever_m);
+/** @return servo id's motor temperature in deg C (continuous), or -1 with errno. */
+AMB_API int amb_sim_servo_temperature(const struct amb_sim *sim, int id, double *celsius);
 /** Power-cycle servo id: the control table returns to its defaults, alarms clear. */
 AMB_API int amb_sim_servo_power_cycle(struct amb_sim *sim, int id);
 
@@ -164,6 +179,7 @@ struct amb_sim_stats {
 	uint64_t replies;      /**< status packets queued */
 	uint64_t sync_writes;  /**< sync write packets */
 	uint64_t faults_fired; /**< faults that changed a reply or a servo */
+	uint64_t watchdog_trips; /**< servos stopped by their Bus Watchdog */
 };
 AMB_API void amb_sim_stats(const struct amb_sim *sim, struct amb_sim_stats *st);
 

@@ -12,6 +12,7 @@
 
 #define REG(a, s) {.addr = (a), .size = (s)}
 #define COUNT(a) ((uint8_t)(sizeof(a) / sizeof((a)[0])))
+#define COUNT16(a) ((uint16_t)(sizeof(a) / sizeof((a)[0])))
 
 /* X series Baud Rate(8): value -> bps */
 static const uint32_t x_bauds[] = {9600, 57600, 115200, 1000000, 2000000, 3000000, 4000000,
@@ -28,6 +29,72 @@ static const uint32_t ax_bauds[] = {
 /* Feetech SMS/STS and SCS Baud Rate(6), as in the vendor SDK's SMS_STS.h / SCSCL.h */
 static const uint32_t ft_bauds[] = {1000000, 500000, 250000, 128000, 115200, 76800, 57600, 38400};
 
+/*
+ * Control tables as the e-manual lists them (address, size, access, Range);
+ * the simulator refuses what a real servo refuses. RWN: the e-manual gives
+ * no range. Goal Position is checked against the position limits separately
+ * (Data Limit Error), Goal PWM/Velocity against their limit registers too.
+ */
+#define RW(a, s, lo, hi) {(a), (s), AMB_ACCESS_RW, (lo), (hi), 0}
+#define RWI(a, s, lo, hi, init) {(a), (s), AMB_ACCESS_RW, (lo), (hi), (init)}
+#define RO(a, s) {(a), (s), AMB_ACCESS_R, 1, 0, 0}
+#define RWN(a, s, init) {(a), (s), AMB_ACCESS_RW, 1, 0, (init)} /* no range given */
+/* Indirect Address n (2 bytes, 64..661, initially the address of Indirect Data n) and Indirect
+ * Data n (1 byte); d: the address of the data block. */
+#define IND_A(a, d) RWI(a, 2, 64, 661, d)
+#define IND_ADDR4(a, d) IND_A(a, d), IND_A(a + 2, d + 1), IND_A(a + 4, d + 2), IND_A(a + 6, d + 3)
+#define IND_ADDR28(a, d)                                                                        \
+	IND_ADDR4(a, d), IND_ADDR4(a + 8, d + 4), IND_ADDR4(a + 16, d + 8),                       \
+	    IND_ADDR4(a + 24, d + 12), IND_ADDR4(a + 32, d + 16), IND_ADDR4(a + 40, d + 20),      \
+	    IND_ADDR4(a + 48, d + 24)
+#define IND_DATA4(a) RW(a, 1, 0, 255), RW(a + 1, 1, 0, 255), RW(a + 2, 1, 0, 255), RW(a + 3, 1, 0, 255)
+#define IND_DATA28(a)                                                                           \
+	IND_DATA4(a), IND_DATA4(a + 4), IND_DATA4(a + 8), IND_DATA4(a + 12), IND_DATA4(a + 16),   \
+	    IND_DATA4(a + 20), IND_DATA4(a + 24)
+
+/* The RAM area from Torque Enable on, XL430-W250 (e-manual); the XM adds Goal Current. */
+#define X_RAM_HEAD                                                                              \
+	RW(64, 1, 0, 1), RW(65, 1, 0, 1), RW(68, 1, 0, 2), RO(69, 1), RO(70, 1),                 \
+	    RWI(76, 2, 0, 16383, 1000), RWI(78, 2, 0, 16383, 100), RWI(80, 2, 0, 16383, 4000),  \
+	    RW(82, 2, 0, 16383), RWI(84, 2, 0, 16383, 640), RW(88, 2, 0, 16383), RW(90, 2, 0, 16383), RW(98, 1, 0, 127),    \
+	    RW(100, 2, -885, 885)
+#define X_RAM_TAIL                                                                              \
+	RW(104, 4, -1023, 1023), RW(108, 4, 0, 32767), RW(112, 4, 0, 32767), RWN(116, 4, 0),     \
+	    RO(120, 2), RO(122, 1), RO(123, 1), RO(124, 2), RO(126, 2), RO(128, 4), RO(132, 4),   \
+	    RO(136, 4), RO(140, 4), RO(144, 2), RO(146, 1), RO(147, 1), IND_ADDR28(168, 224),          \
+	    IND_DATA28(224), IND_ADDR28(578, 634), IND_DATA28(634)
+
+static const struct amb_ctl_entry xl430_table[] = {
+	RO(0, 2), RO(2, 4), RO(6, 1), RW(7, 1, 0, 252), RW(8, 1, 0, 7), RW(9, 1, 0, 254),
+	RW(10, 1, 0, 13), RW(11, 1, 0, 16), RWI(12, 1, 0, 255, 255), RWI(13, 1, 1, 2, 2),
+	RW(20, 4, -1044479, 1044479), RWI(24, 4, 0, 1023, 10), RWI(31, 1, 0, 100, 72),
+	RWI(32, 2, 60, 140, 140), RWI(34, 2, 60, 140, 60), RWI(36, 2, 0, 885, 885),
+	RWI(44, 4, 0, 1023, 265), RW(48, 4, 0, 4095),
+	RW(52, 4, 0, 4095), RW(60, 1, 0, 3), RWN(63, 1, 52), X_RAM_HEAD, X_RAM_TAIL,
+};
+
+/* XM430-W350: Current Limit(38), Goal Current(102), voltage limits 95..160, Present Current(126). */
+static const struct amb_ctl_entry xm430_table[] = {
+	RO(0, 2), RO(2, 4), RO(6, 1), RW(7, 1, 0, 252), RW(8, 1, 0, 7), RW(9, 1, 0, 254),
+	RW(10, 1, 0, 13), RW(11, 1, 0, 16), RWI(12, 1, 0, 255, 255), RWI(13, 1, 1, 2, 2),
+	RW(20, 4, -1044479, 1044479), RWI(24, 4, 0, 1023, 10), RWI(31, 1, 0, 100, 80),
+	RWI(32, 2, 95, 160, 160), RWI(34, 2, 95, 160, 95), RWI(36, 2, 0, 885, 885),
+	RWI(38, 2, 0, 1193, 1193), RWI(44, 4, 0, 1023, 200),
+	RW(48, 4, 0, 4095), RW(52, 4, 0, 4095), RW(60, 1, 0, 3), RWN(63, 1, 52), X_RAM_HEAD,
+	RW(102, 2, -1193, 1193), X_RAM_TAIL,
+};
+
+/* AX-12A (Protocol 1.0 e-manual). Moving Speed is 0..1023 in joint mode, 0..2047 in wheel mode. */
+static const struct amb_ctl_entry ax12_table[] = {
+	RO(0, 2), RO(2, 1), RW(3, 1, 0, 253), RW(4, 1, 0, 254), RW(5, 1, 0, 254),
+	RW(6, 2, 0, 1023), RW(8, 2, 0, 1023), RWI(11, 1, 0, 99, 70), RWI(12, 1, 50, 250, 60),
+	RWI(13, 1, 50, 250, 140), RWI(14, 2, 0, 1023, 1023), RW(16, 1, 0, 2), RWI(17, 1, 0, 127, 36),
+	RWI(18, 1, 0, 127, 36), RW(24, 1, 0, 1), RW(25, 1, 0, 1), RWI(26, 1, 0, 255, 1),
+	RWI(27, 1, 0, 255, 1), RWI(28, 1, 0, 254, 32), RWI(29, 1, 0, 254, 32), RWN(30, 2, 0),
+	RW(32, 2, 0, 2047), RWI(34, 2, 0, 1023, 1023), RO(36, 2), RO(38, 2), RO(40, 2), RO(42, 1),
+	RO(43, 1), RO(44, 1), RO(46, 1), RW(47, 1, 0, 1), RWI(48, 2, 0, 1023, 32),
+};
+
 /* The X-series (Protocol 2.0) control table layout shared by XL430 and XM430. */
 #define X_REGS                                                                                  \
 	.model_number = REG(0, 2), .firmware = REG(6, 1), .id = REG(7, 1), .baud = REG(8, 1),   \
@@ -37,7 +104,9 @@ static const uint32_t ft_bauds[] = {1000000, 500000, 250000, 128000, 115200, 768
 	.profile_acceleration = REG(108, 4), .profile_velocity = REG(112, 4),                   \
 	.goal_position = REG(116, 4), .moving = REG(122, 1), .present_load = REG(126, 2),       \
 	.present_velocity = REG(128, 4), .present_position = REG(132, 4),                       \
-	.present_voltage = REG(144, 2), .present_temperature = REG(146, 1)
+	.present_voltage = REG(144, 2), .present_temperature = REG(146, 1),                 \
+	.registered_instruction = REG(69, 1), .bus_watchdog = REG(98, 1),                       \
+	.temperature_limit = REG(31, 1), .min_voltage_limit = REG(34, 2)
 
 /* Feetech SCS/STS layout (SMS_STS.h, SCSCL.h); Lock and a few others differ. */
 #define FT_REGS                                                                                 \
@@ -67,6 +136,11 @@ static const struct amb_model models[] = {
 		.bauds = x_bauds,
 		.nbauds = COUNT(x_bauds),
 		.regs = {X_REGS},
+		.firmware_default = 46,
+		.stall_torque_nm = 1.4, /* at 11.1 V */
+		.nominal_volts = 11.1,
+		.table = xl430_table,
+		.ntable = COUNT16(xl430_table),
 	},
 	{
 		.key = "xm430",
@@ -87,6 +161,11 @@ static const struct amb_model models[] = {
 		.nbauds = COUNT(x_bauds),
 		/* present_load is Present Current(126) on the XM */
 		.regs = {X_REGS},
+		.firmware_default = 46,
+		.stall_torque_nm = 4.1, /* at 12.0 V */
+		.nominal_volts = 12.0,
+		.table = xm430_table,
+		.ntable = COUNT16(xm430_table),
 	},
 	{
 		.key = "ax12",
@@ -127,7 +206,15 @@ static const struct amb_model models[] = {
 				.present_voltage = REG(42, 1),
 				.present_temperature = REG(43, 1),
 				.moving = REG(46, 1),
+				.registered_instruction = REG(44, 1),
+				.temperature_limit = REG(11, 1),
+				.min_voltage_limit = REG(12, 1),
 			},
+		.firmware_default = 24,
+		.stall_torque_nm = 1.5, /* at 12 V */
+		.nominal_volts = 12.0,
+		.table = ax12_table,
+		.ntable = COUNT16(ax12_table),
 	},
 	{
 		.key = "sts3215",
@@ -150,6 +237,9 @@ static const struct amb_model models[] = {
 		.bauds = ft_bauds,
 		.nbauds = COUNT(ft_bauds),
 		.regs = {FT_REGS, .profile_acceleration = REG(41, 1), .hardware_error = REG(65, 1)},
+		.firmware_default = 3,
+		.stall_torque_nm = 1.9, /* 19.5 kg.cm at 7.4 V */
+		.nominal_volts = 7.4,
 	},
 	{
 		.key = "scs0009",
@@ -171,6 +261,9 @@ static const struct amb_model models[] = {
 		.bauds = ft_bauds,
 		.nbauds = COUNT(ft_bauds),
 		.regs = {FT_REGS},
+		.firmware_default = 3,
+		.stall_torque_nm = 0.23, /* 2.3 kg.cm at 6 V */
+		.nominal_volts = 6.0,
 	},
 };
 

@@ -75,6 +75,7 @@ int amb_sim_add(struct amb_sim *sim, int id, const char *model)
 	s->model = m;
 	s->pos_ticks = ((double)m->min_ticks_default + m->max_ticks_default) / 2;
 	s->pos_ticks = floor(s->pos_ticks);
+	sim_servo_init(sim, s);
 	sim_servo_defaults(sim, s, id, 0);
 	sim->servo[id] = s;
 	sim->owned[sim->nservos++] = s;
@@ -177,19 +178,43 @@ double amb_sim_time(const struct amb_sim *sim)
 	return sim->now_s;
 }
 
+static void step_all(struct amb_sim *sim, double t_s)
+{
+	for (int i = 0; i < sim->nservos; i++)
+		sim_servo_step(sim, sim->owned[i], t_s - sim->now_s);
+	sim->now_s = t_s;
+}
+
 void amb_sim_advance(struct amb_sim *sim, double t_s)
 {
 	if (!(t_s > sim->now_s))
 		return;
-	for (int i = 0; i < sim->nservos; i++)
-		sim_servo_step(sim, sim->owned[i], t_s - sim->now_s);
-	sim->now_s = t_s;
+	/* a Bus Watchdog that runs out on the way stops its servo at that moment */
+	for (;;) {
+		double trip = INFINITY;
+		for (int i = 0; i < sim->nservos; i++)
+			trip = fmin(trip, sim_watchdog_due(sim, sim->owned[i]));
+		if (!(trip < t_s))
+			break;
+		if (trip > sim->now_s)
+			step_all(sim, trip);
+		for (int i = 0; i < sim->nservos; i++)
+			if (sim_watchdog_due(sim, sim->owned[i]) <= sim->now_s)
+				sim_watchdog_trip(sim, sim->owned[i]);
+	}
+	step_all(sim, t_s);
 	sim_fault_fire(sim);
+}
+
+void amb_sim_set_echo(struct amb_sim *sim, int on)
+{
+	sim->echo = on;
 }
 
 /* ---- reply bytes ---- */
 
-static int queue_bytes(struct amb_sim *sim, const uint8_t *buf, size_t n, double start_s)
+/* Bytes onto the line, the first due one byte time after start_s. */
+static int queue_raw(struct amb_sim *sim, const uint8_t *buf, size_t n, double start_s)
 {
 	double byte_s = sim->wire_timing ? 10.0 / sim->baud : 0;
 	if (sim->tx_head > 0 && sim->tx_head == sim->tx_len)
@@ -216,7 +241,15 @@ static int queue_bytes(struct amb_sim *sim, const uint8_t *buf, size_t n, double
 		sim->tx_len++;
 	}
 	if (n)
-		sim->line_free_s = sim->tx[sim->tx_len - 1].due_s;
+		sim->line_free_s = fmax(sim->line_free_s, sim->tx[sim->tx_len - 1].due_s);
+	return 0;
+}
+
+/* A servo's reply bytes (traced and counted). */
+static int queue_bytes(struct amb_sim *sim, const uint8_t *buf, size_t n, double start_s)
+{
+	if (queue_raw(sim, buf, n, start_s))
+		return -1;
 	sim->stats.bytes_out += n;
 	if (sim->trace && n)
 		sim->trace(sim->trace_ctx, start_s, 'o', buf, n);
@@ -273,17 +306,40 @@ static uint8_t status_error(const struct amb_sim *sim, const struct sim_servo *s
 		return err | (s->alarm || sim_reg_get(sim, s, s->model->regs.hardware_error)
 				  ? AMB_DXL2_ERR_ALERT
 				  : 0);
-	return err | s->alarm;
+	return err | s->alarm | s->warn;
+}
+
+/* Servo id's faults on the bytes it sends: a wrong CRC/checksum (its last two bytes on
+ * Protocol 2.0, the last one elsewhere), flips and drops. *late: how much later they go. */
+static size_t fault_reply(struct amb_sim *sim, int id, uint8_t *buf, size_t n, double *late)
+{
+	const struct sim_fault *f = sim_fault_active(sim, SIM_F_CRC, id, 0);
+	if (n && f && sim_rand(sim) < f->value) {
+		buf[n - 1] ^= 0x5A;
+		sim->stats.faults_fired++;
+	}
+	n = sim_fault_bytes(sim, id, 0, buf, n);
+	f = sim_fault_active(sim, SIM_F_LATE, id, 0);
+	*late = f ? f->value : 0;
+	if (f)
+		sim->stats.faults_fired++;
+	return n;
+}
+
+static double return_delay(const struct amb_sim *sim, const struct sim_servo *s)
+{
+	if (!sim->wire_timing || !sim_reg_has(s->model->regs.return_delay))
+		return 0;
+	return sim_reg_get(sim, s, s->model->regs.return_delay) * s->model->return_delay_unit_us *
+	       1e-6;
 }
 
 /* Queue one servo's status packet, faults applied. */
-static void send_status(struct amb_sim *sim, const struct sim_reply *r, int fast_packet,
-			const uint8_t *packet, size_t packet_len)
+static void send_status(struct amb_sim *sim, const struct sim_reply *r)
 {
 	struct sim_servo *s = r->servo;
 	uint8_t out[AMB_PACKET_MAX];
-	double start;
-	const struct sim_fault *f;
+	double start, late;
 	int n;
 
 	if (!s || s->vanished)
@@ -292,30 +348,11 @@ static void send_status(struct amb_sim *sim, const struct sim_reply *r, int fast
 		sim->stats.faults_fired++;
 		return;
 	}
-	if (fast_packet) {
-		memcpy(out, packet, packet_len);
-		n = (int)packet_len;
-	} else {
-		n = sim->proto->encode_status(out, sizeof out, (uint8_t)r->id, r->error, r->data,
-					      r->n);
-		if (n <= 0)
-			return;
-	}
-	f = sim_fault_active(sim, SIM_F_CRC, r->id, 0);
-	if (f && sim_rand(sim) < f->value) {
-		out[n - 1] ^= 0x5A;
-		sim->stats.faults_fired++;
-	}
-	n = (int)sim_fault_bytes(sim, r->id, 0, out, (size_t)n);
-	start = fmax(sim->now_s, sim->line_free_s);
-	if (sim->wire_timing && sim_reg_has(s->model->regs.return_delay))
-		start += sim_reg_get(sim, s, s->model->regs.return_delay) *
-			 s->model->return_delay_unit_us * 1e-6;
-	f = sim_fault_active(sim, SIM_F_LATE, r->id, 0);
-	if (f) {
-		start += f->value;
-		sim->stats.faults_fired++;
-	}
+	n = sim->proto->encode_status(out, sizeof out, (uint8_t)r->id, r->error, r->data, r->n);
+	if (n <= 0)
+		return;
+	n = (int)fault_reply(sim, r->id, out, (size_t)n, &late);
+	start = fmax(sim->now_s, sim->line_free_s) + return_delay(sim, s) + late;
 	/* out of memory the reply is lost, as on a wire; it is not counted as queued */
 	if (queue_bytes(sim, out, (size_t)n, start) == 0)
 		sim->stats.replies++;
@@ -350,7 +387,8 @@ static void reset_servo(struct amb_sim *sim, struct sim_servo *s, int id, int ke
 struct packet_job {
 	const struct amb_packet *pkt;
 	int unicast, dxl2;
-	int fast;	   /* a fast sync read: one reply packet for all */
+	int fast;	   /* a fast sync or bulk read: one reply packet for all */
+	int bulk;	   /* ... a fast bulk read: pieces of their own lengths */
 	uint16_t fast_len; /* the bytes each servo's piece of it carries */
 	/* reboots and factory resets, done once every reply is out */
 	struct sim_servo *after[SIM_IDS];
@@ -410,6 +448,7 @@ static void reg_write(struct amb_sim *sim, const struct packet_job *job, struct 
 		r->error = job->dxl2 ? AMB_DXL2_ERR_LENGTH : AMB_DXL1_ERR_RANGE;
 	if (!r->error) {
 		s->reg_pending = 1;
+		sim_reg_put(sim, s, s->model->regs.registered_instruction, 1);
 		s->reg_addr = req->addr;
 		s->reg_len = req->len;
 		memcpy(s->reg_data, req->data, req->len);
@@ -421,6 +460,7 @@ static void action(struct amb_sim *sim, const struct packet_job *job, struct sim
 {
 	if (s->reg_pending) {
 		s->reg_pending = 0;
+		sim_reg_put(sim, s, s->model->regs.registered_instruction, 0);
 		apply_write(sim, s, s->reg_addr, s->reg_data, s->reg_len, NULL);
 	} else if (!sim_is_feetech(sim)) {
 		/* Action without Reg Write: an instruction error (e-manual) */
@@ -442,7 +482,11 @@ static int execute(struct amb_sim *sim, struct packet_job *job, struct sim_servo
 	case AMB_INST_SYNC_READ:
 	case AMB_INST_BULK_READ:
 	case AMB_INST_FAST_SYNC_READ:
+	case AMB_INST_FAST_BULK_READ:
 		return answer_read(job, s, req, level, r);
+	case SIM_INST_CLEAR:
+		r->error = sim_servo_clear(sim, s);
+		return acknowledged;
 	case AMB_INST_WRITE:
 		apply_write(sim, s, req->addr, req->data, req->len, &r->error);
 		return acknowledged;
@@ -468,34 +512,70 @@ static int execute(struct amb_sim *sim, struct packet_job *job, struct sim_servo
 	}
 }
 
-/* The fast sync read's one packet, every servo's piece; servos that stay silent leave theirs out.
- */
+/* The fast sync/bulk read's one packet, every servo's piece; servos that stay silent leave
+ * theirs out. Each servo's faults act on its own piece: a late one delays the packet from its
+ * piece on, a wrong CRC in a piece leaves the packet's CRC wrong too. */
 static void send_fast_reply(struct amb_sim *sim, const struct sim_reply *replies, int nrep,
-			    uint16_t fast_len)
+			    const struct packet_job *job)
 {
 	struct amb_reply_item items[SIM_IDS];
+	uint16_t lens[SIM_IDS];
+	size_t ends[SIM_IDS], from = 0;
 	uint8_t out[AMB_PACKET_MAX];
-	int n = 0, k = 0;
+	int k = 0;
 	for (int i = 0; i < nrep; i++) {
 		struct sim_servo *s = replies[i].servo;
-		if (sim_fault_active(sim, SIM_F_NOREPLY, replies[i].id, 0) || s->vanished ||
-		    replies[i].n != fast_len)
+		if (s->vanished || !replies[i].n || (!job->bulk && replies[i].n != job->fast_len))
 			continue;
+		if (sim_fault_active(sim, SIM_F_NOREPLY, replies[i].id, 0)) {
+			sim->stats.faults_fired++;
+			continue;
+		}
 		items[k].id = (uint8_t)replies[i].id;
 		items[k].error = replies[i].error;
 		items[k].data = replies[i].data;
+		lens[k] = replies[i].n;
 		k++;
 	}
-	if (k > 0)
-		n = amb_proto_fast_sync_status(sim->proto, out, sizeof out, items, (size_t)k,
-					       fast_len);
-	if (n > 0) {
-		/* the first servo's return delay and faults stand for the packet */
-		struct sim_reply first = replies[0];
-		first.id = items[0].id;
-		first.servo = sim->servo[items[0].id];
-		send_status(sim, &first, 1, out, (size_t)n);
+	/* where each piece ends: a packet of the first j + 1 pieces is that long */
+	for (int j = 0; j < k; j++) {
+		int n = job->bulk ? amb_proto_fast_bulk_status(sim->proto, out, sizeof out, items,
+							       lens, (size_t)j + 1)
+				  : amb_proto_fast_sync_status(sim->proto, out, sizeof out, items,
+							       (size_t)j + 1, job->fast_len);
+		if (n <= 0)
+			return;
+		ends[j] = (size_t)n;
 	}
+	for (int j = 0; j < k; j++) {
+		/* the first servo's return delay starts the packet; the others follow on */
+		double start = j == 0 ? fmax(sim->now_s, sim->line_free_s) +
+					    return_delay(sim, sim->servo[items[0].id])
+				      : sim->line_free_s;
+		double late;
+		size_t n = fault_reply(sim, items[j].id, out + from, ends[j] - from, &late);
+		if (queue_bytes(sim, out + from, n, start + late))
+			return;
+		from = ends[j];
+	}
+	if (k)
+		sim->stats.replies++;
+}
+
+/* Clear (Protocol 2.0, 0x10): its one form, "clear the multi-turn count", 01 44 58 4C 22. */
+static int request_clear(const struct amb_packet *pkt, int id, struct amb_request *req)
+{
+	static const uint8_t multi_turn[] = {0x01, 0x44, 0x58, 0x4C, 0x22};
+	if (pkt->id != id && pkt->id != AMB_ID_BROADCAST)
+		return 0;
+	memset(req, 0, sizeof *req);
+	req->instr = SIM_INST_CLEAR;
+	req->count = 1;
+	if (pkt->nparams != sizeof multi_turn || memcmp(pkt->params, multi_turn, sizeof multi_turn)) {
+		errno = AMB_ELENGTH;
+		return -1;
+	}
+	return 1;
 }
 
 /* Reboots and factory resets, after the replies. */
@@ -522,7 +602,8 @@ static void handle_packet(struct amb_sim *sim, const struct amb_packet *pkt)
 	    .pkt = pkt,
 	    .unicast = pkt->id != AMB_ID_BROADCAST,
 	    .dxl2 = sim_is_dxl2(sim),
-	    .fast = pkt->instr == AMB_INST_FAST_SYNC_READ,
+	    .fast = pkt->instr == AMB_INST_FAST_SYNC_READ || pkt->instr == AMB_INST_FAST_BULK_READ,
+	    .bulk = pkt->instr == AMB_INST_FAST_BULK_READ,
 	};
 	int nrep = 0;
 
@@ -536,7 +617,10 @@ static void handle_packet(struct amb_sim *sim, const struct amb_packet *pkt)
 		int rc;
 		if (!s || s->vanished)
 			continue;
-		rc = amb_proto_request(sim->proto, pkt, (uint8_t)id, &req);
+		if (job.dxl2 && pkt->instr == SIM_INST_CLEAR)
+			rc = request_clear(pkt, id, &req);
+		else
+			rc = amb_proto_request(sim->proto, pkt, (uint8_t)id, &req);
 		if (rc == 0)
 			continue;
 		/* Protocol 1.0 bulk read is for MX servos; an AX-12A ignores it */
@@ -559,10 +643,10 @@ static void handle_packet(struct amb_sim *sim, const struct amb_packet *pkt)
 	}
 	qsort(replies, (size_t)nrep, sizeof replies[0], cmp_reply);
 	if (job.fast && nrep > 0) {
-		send_fast_reply(sim, replies, nrep, job.fast_len);
+		send_fast_reply(sim, replies, nrep, &job);
 	} else {
 		for (int i = 0; i < nrep; i++)
-			send_status(sim, &replies[i], 0, NULL, 0);
+			send_status(sim, &replies[i]);
 	}
 	reset_after(sim, &job);
 }
@@ -575,6 +659,10 @@ void amb_sim_input(struct amb_sim *sim, const uint8_t *buf, size_t n)
 	sim_fault_fire(sim);
 	if (sim->trace && n)
 		sim->trace(sim->trace_ctx, sim->now_s, 'i', buf, n);
+	/* an echoing adapter hands the host its own bytes back, each as it left the line */
+	if (sim->echo && n)
+		queue_raw(sim, buf, n,
+			  sim->now_s - (sim->wire_timing ? (double)n * 10.0 / sim->baud : 0));
 	sim->stats.bytes_in += n;
 	if (sim->rxn && sim->now_s - sim->rx_last_s > SIM_RX_GAP_S)
 		sim->rxn = 0;
@@ -600,6 +688,7 @@ void amb_sim_input(struct amb_sim *sim, const uint8_t *buf, size_t n)
 				used = sim->rxn;
 			if (rc == 0) {
 				sim->stats.packets_in++;
+				sim->last_instr_s = sim->now_s;
 				handle_packet(sim, pkt);
 			} else if (err == AMB_ECRC || err == AMB_ELENGTH) {
 				sim->stats.packets_bad++;
@@ -657,6 +746,7 @@ int amb_sim_servo_set(struct amb_sim *sim, int id, size_t role, uint32_t value)
 	if (!s)
 		return -1;
 	sim_reg_put(sim, s, r, value);
+	sim_servo_set_state(sim, s, r);
 	sim_servo_written(sim, s, r.addr, r.size);
 	return 0;
 }
@@ -696,6 +786,28 @@ int amb_sim_servo_present(const struct amb_sim *sim, int id, double *ticks)
 	if (!s)
 		return -1;
 	*ticks = s->pos_ticks;
+	return 0;
+}
+
+int amb_sim_servo_set_mass(struct amb_sim *sim, int id, double mass_kg, double lever_m)
+{
+	struct sim_servo *s = servo_of(sim, id);
+	if (!s)
+		return -1;
+	if (!(mass_kg >= 0 && isfinite(mass_kg) && isfinite(lever_m))) {
+		errno = EINVAL;
+		return -1;
+	}
+	s->inertia = mass_kg * lever_m * lever_m;
+	return 0;
+}
+
+int amb_sim_servo_temperature(const struct amb_sim *sim, int id, double *celsius)
+{
+	struct sim_servo *s = servo_of(sim, id);
+	if (!s)
+		return -1;
+	*celsius = s->temp_c;
 	return 0;
 }
 

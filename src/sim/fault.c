@@ -11,11 +11,13 @@
 static const struct {
 	const char *name;
 	enum sim_fault_kind kind;
-	int takes_value; /* 0 none, 1 probability (optional, default 1), 2 duration (required) */
+	int takes_value; /* 0 none, 1 probability (optional, default 1), 2 duration (required),
+			  3 a number (required: deg C, volts) */
 } fault_kinds[] = {
     {"noreply", SIM_F_NOREPLY, 0},   {"late", SIM_F_LATE, 2},	  {"crc", SIM_F_CRC, 1},
     {"bitflip", SIM_F_BITFLIP, 1},   {"drop", SIM_F_DROP, 1},	  {"overload", SIM_F_OVERLOAD, 0},
     {"overheat", SIM_F_OVERHEAT, 0}, {"vanish", SIM_F_VANISH, 0},
+    {"overtemp", SIM_F_OVERTEMP, 3}, {"undervolt", SIM_F_UNDERVOLT, 3},
 };
 
 double sim_rand(struct amb_sim *sim)
@@ -126,7 +128,7 @@ int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d)
 	if (k == sizeof fault_kinds / sizeof fault_kinds[0])
 		return amb_diag_set(d, "", 0, EINVAL,
 				    "fault '%s': unknown kind '%s' (noreply, late, crc, bitflip, "
-				    "drop, overload, overheat, vanish)",
+				    "drop, overload, overheat, vanish, overtemp, undervolt)",
 				    spec, kind);
 	f.kind = fault_kinds[k].kind;
 	switch (fault_kinds[k].takes_value) {
@@ -140,12 +142,25 @@ int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d)
 			char *end;
 			errno = 0;
 			f.value = strtod(value, &end);
-			if (errno || end == value || *end || !(f.value >= 0 && f.value <= 1))
+			/* 0 would never fire: refused rather than silently doing nothing */
+			if (errno || end == value || *end || !(f.value > 0 && f.value <= 1))
 				return amb_diag_set(d, "", 0, EINVAL,
-						    "fault '%s': probability must be in 0..1",
+						    "fault '%s': probability must be in (0, 1]",
 						    spec);
 		}
 		break;
+	case 3: {
+		char *end = value;
+		errno = 0;
+		f.value = eq ? strtod(value, &end) : NAN;
+		if (!eq || errno || end == value || *end || !(f.value >= 0 && f.value <= 200))
+			return amb_diag_set(d, "", 0, EINVAL,
+					    "fault '%s': '%s' needs a value in 0..200, e.g. %s", spec,
+					    kind,
+					    f.kind == SIM_F_OVERTEMP ? "overtemp=90 (deg C)"
+								     : "undervolt=5.5 (volts)");
+		break;
+	}
 	case 2:
 		f.value = eq ? parse_duration(value) : -1;
 		if (f.value < 0)
@@ -229,10 +244,15 @@ void sim_fault_fire(struct amb_sim *sim)
 			sim->stats.faults_fired++;
 			if (f->kind == SIM_F_VANISH)
 				s->vanished = 1;
-			else
-				sim_servo_raise(sim, s,
-						f->kind == SIM_F_OVERLOAD ? AMB_DXL1_ERR_OVERLOAD
-									  : AMB_DXL1_ERR_OVERHEAT);
+			else if (f->kind == SIM_F_OVERLOAD)
+				sim_servo_raise(sim, s, AMB_DXL1_ERR_OVERLOAD);
+			else {
+				/* an overheated motor reads 80 deg C, and cools from there */
+				s->temp_c = fmax(s->temp_c, 80);
+				sim_reg_put(sim, s, s->model->regs.present_temperature,
+					    (uint32_t)lround(s->temp_c));
+				sim_servo_raise(sim, s, AMB_DXL1_ERR_OVERHEAT);
+			}
 		}
 	}
 }

@@ -14,6 +14,8 @@
 #define SIM_REG_WRITE_MAX 64
 /* A partial instruction older than this is dropped, as firmware does after an idle line. */
 #define SIM_RX_GAP_S 0.010
+/* Protocol 2.0 Clear; the codecs do not know it, the servos do. */
+#define SIM_INST_CLEAR 0x10
 /* Motion is integrated in steps no longer than this. */
 #define SIM_MOTION_STEP_S 0.001
 
@@ -26,6 +28,8 @@ enum sim_fault_kind {
 	SIM_F_OVERLOAD, /* overload alarm: torque off, error bit, until reboot */
 	SIM_F_OVERHEAT, /* overheating alarm, likewise */
 	SIM_F_VANISH,	/* neither executes nor answers, for good */
+	SIM_F_OVERTEMP,	/* the surroundings heat to value deg C: the servo follows */
+	SIM_F_UNDERVOLT, /* the supply sags to value volts */
 };
 
 struct sim_fault {
@@ -43,6 +47,11 @@ struct sim_servo {
 	double pos_ticks;   /* continuous present position */
 	double vel_ticks_s; /* present velocity */
 	uint8_t alarm;	    /* raised alarm bits (AMB_DXL1_ERR_OVERLOAD/OVERHEAT values) */
+	uint8_t warn;	    /* error bits that do not shut down (input voltage) */
+	double inertia;	    /* load on the horn, kg m^2 */
+	double load;	    /* fraction of stall torque, signed, smoothed */
+	double temp_c;	    /* motor temperature */
+	double supply_v;    /* supply voltage at rest */
 	int vanished;
 	int reg_pending;
 	uint16_t reg_addr, reg_len;
@@ -68,6 +77,8 @@ struct amb_sim {
 	const struct amb_proto *proto;
 	uint32_t baud;
 	int wire_timing;
+	int echo;	     /* the host's bytes come back first, as on an echoing adapter */
+	double last_instr_s; /* the last well-formed instruction packet (Bus Watchdog) */
 	double now_s; /* the clock, and how far the servos' motion is integrated */
 
 	struct sim_servo *servo[SIM_IDS]; /* by present id (not owned) */
@@ -98,6 +109,10 @@ struct amb_sim {
 size_t sim_output_until(struct amb_sim *sim, uint8_t *buf, size_t cap, double t_s);
 
 /* servo.c */
+/* A new servo, before its defaults: at the temperature of its surroundings. */
+void sim_servo_init(struct amb_sim *sim, struct sim_servo *s);
+/* A test put reg (temperature, voltage) in by hand: the servo's state follows it. */
+void sim_servo_set_state(struct amb_sim *sim, struct sim_servo *s, struct amb_reg reg);
 void sim_servo_defaults(struct amb_sim *sim, struct sim_servo *s, int id, int keep_eeprom);
 uint32_t sim_reg_get(const struct amb_sim *sim, const struct sim_servo *s, struct amb_reg r);
 void sim_reg_put(const struct amb_sim *sim, struct sim_servo *s, struct amb_reg r, uint32_t v);
@@ -108,6 +123,11 @@ void sim_servo_written(struct amb_sim *sim, struct sim_servo *s, unsigned addr, 
 uint8_t sim_servo_check_write(const struct amb_sim *sim, const struct sim_servo *s, unsigned addr,
 			      const uint8_t *data, unsigned len);
 void sim_servo_raise(struct amb_sim *sim, struct sim_servo *s, uint8_t alarm_bit);
+/* Bus Watchdog: when servo s trips (INFINITY if it will not), from the chain's last packet. */
+double sim_watchdog_due(const struct amb_sim *sim, const struct sim_servo *s);
+void sim_watchdog_trip(struct amb_sim *sim, struct sim_servo *s);
+/* Clear (0x10): the multi-turn count back within one turn; returns the status error. */
+uint8_t sim_servo_clear(struct amb_sim *sim, struct sim_servo *s);
 /* Protocol 2.0, whose status error byte holds a number rather than bits. */
 int sim_is_dxl2(const struct amb_sim *sim);
 /* The Feetech protocols (scs, sts): their servos differ from Dynamixel's in details. */
