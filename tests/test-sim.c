@@ -711,6 +711,439 @@ static void test_chain_api(void **state)
 	amb_sim_free(NULL);
 }
 
+/*
+ * Fast Bulk Read (0x9A), e-manual example: Present Position(132, 4) of ID 3
+ * = 166, Present PWM(124, 2) of ID 7 = 421, Present Temperature(146, 1) of
+ * ID 4 = 31. The e-manual's instruction ends in 20 F2, its fast sync read's
+ * CRC; the CRC of these bytes is 0x2DDA. The reply is as published.
+ */
+static const uint8_t d2_fastbulk[] = {0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x12, 0x00, 0x9A, 0x03,
+				      0x84, 0x00, 0x04, 0x00, 0x07, 0x7C, 0x00, 0x02, 0x00,
+				      0x04, 0x92, 0x00, 0x01, 0x00, 0xDA, 0x2D};
+static const uint8_t d2_fastbulk_st[] = {0xFF, 0xFF, 0xFD, 0x00, 0xFE, 0x14, 0x00, 0x55, 0x00,
+					 0x03, 0xA6, 0x00, 0x00, 0x00, 0x67, 0xA4, 0x00, 0x07,
+					 0xA5, 0x01, 0x24, 0x74, 0x00, 0x04, 0x1F, 0xD9, 0xC1};
+
+static void emanual_fast_chain(struct amb_sim *sim)
+{
+	amb_sim_servo_set_present(sim, 3, 166);
+	amb_sim_servo_set_present(sim, 7, 2079);
+	amb_sim_servo_set_present(sim, 4, 1023);
+}
+
+static void test_dxl2_fast_bulk_read(void **state)
+{
+	struct amb_sim *sim = chain("dxl2", "3,4,7", "xm430");
+	const uint8_t pwm[2] = {0xA5, 0x01}; /* 421 */
+	(void)state;
+	amb_sim_servo_set_present(sim, 3, 166);
+	assert_int_equal(amb_sim_servo_poke(sim, 7, 124, pwm, 2), 0);
+	assert_int_equal(amb_sim_servo_set(sim, 4, AMB_REG(present_temperature), 31), 0);
+	assert_reply(sim, d2_fastbulk, sizeof d2_fastbulk, d2_fastbulk_st, sizeof d2_fastbulk_st);
+	/* no servo there: no packet at all */
+	assert_int_equal(amb_sim_servo_poke(sim, 9, 124, pwm, 2), -1);
+	amb_sim_free(sim);
+}
+
+/* A status packet decodes, or fails with errno; the CRC of the whole packet is what a host checks. */
+static int decode_st(struct amb_sim *sim, const uint8_t *buf, size_t n)
+{
+	struct amb_packet pkt;
+	size_t used;
+	return amb_sim_proto(sim)->decode_status(buf, n, -1, &pkt, &used);
+}
+
+/* Every servo's faults act on its own piece of a fast read's one packet, not only the first's. */
+static void test_fast_read_faults(void **state)
+{
+	uint8_t out[256];
+	size_t n;
+	struct amb_sim_stats st;
+	struct amb_diag d;
+	(void)state;
+
+	/* a wrong CRC from 7, the second in the list: the packet fails its CRC */
+	{
+		struct amb_sim *sim = chain("dxl2", "3,4,7", "xl430");
+		emanual_fast_chain(sim);
+		assert_int_equal(amb_sim_fault(sim, "7:crc", &d), 0);
+		n = exchange(sim, d2_fastread, sizeof d2_fastread, out, sizeof out);
+		assert_int_equal(n, sizeof d2_fastread_st);
+		assert_memory_not_equal(out, d2_fastread_st, n);
+		/* 7's piece ends at byte 24 (its CRC 16 CA); the rest is as published */
+		assert_memory_equal(out, d2_fastread_st, 23);
+		assert_int_not_equal(out[23], d2_fastread_st[23]);
+		assert_memory_equal(out + 24, d2_fastread_st + 24, n - 24);
+		assert_int_equal(decode_st(sim, out, n), -1);
+		assert_int_equal(errno, AMB_ECRC);
+		amb_sim_free(sim);
+	}
+	/* 7 answers 30 ms late: 3's piece comes, then nothing until 7's time */
+	{
+		struct amb_sim *sim = chain("dxl2", "3,4,7", "xl430");
+		double t0;
+		emanual_fast_chain(sim);
+		assert_int_equal(amb_sim_fault(sim, "7:late=30ms", &d), 0);
+		t0 = amb_sim_time(sim);
+		amb_sim_input(sim, d2_fastread, sizeof d2_fastread);
+		amb_sim_advance(sim, t0 + 0.010);
+		/* header and 3's piece: 8 + 8 bytes */
+		assert_int_equal(amb_sim_output(sim, out, sizeof out), 16);
+		assert_memory_equal(out, d2_fastread_st, 16);
+		amb_sim_advance(sim, t0 + 0.029);
+		assert_int_equal(amb_sim_output(sim, out + 16, sizeof out - 16), 0);
+		amb_sim_advance(sim, t0 + 0.035);
+		assert_int_equal(amb_sim_output(sim, out + 16, sizeof out - 16), 16);
+		assert_memory_equal(out, d2_fastread_st, sizeof d2_fastread_st);
+		amb_sim_stats(sim, &st);
+		assert_int_equal(st.faults_fired, 1);
+		amb_sim_free(sim);
+	}
+	/* 4, the last, stays silent: the packet is short of its piece (the host sees a wrong
+	 * length); 3 with a wrong CRC on a fast bulk read */
+	{
+		struct amb_sim *sim = chain("dxl2", "3,4,7", "xl430");
+		emanual_fast_chain(sim);
+		assert_int_equal(amb_sim_fault(sim, "4:noreply", &d), 0);
+		n = exchange(sim, d2_fastread, sizeof d2_fastread, out, sizeof out);
+		assert_int_equal(n, sizeof d2_fastread_st - 8);
+		amb_sim_fault_clear(sim);
+		assert_int_equal(amb_sim_fault(sim, "3:crc", &d), 0);
+		n = exchange(sim, d2_fastbulk, sizeof d2_fastbulk, out, sizeof out);
+		assert_int_equal(n, sizeof d2_fastbulk_st);
+		assert_int_equal(decode_st(sim, out, n), -1);
+		assert_int_equal(errno, AMB_ECRC);
+		amb_sim_free(sim);
+	}
+	/* bit flips and drops of one servo only touch its piece */
+	{
+		struct amb_sim *sim = chain("dxl2", "3,4,7", "xl430");
+		emanual_fast_chain(sim);
+		assert_int_equal(amb_sim_fault(sim, "4:drop", &d), 0);
+		n = exchange(sim, d2_fastread, sizeof d2_fastread, out, sizeof out);
+		assert_int_equal(n, sizeof d2_fastread_st - 8);
+		assert_memory_equal(out, d2_fastread_st, n);
+		amb_sim_free(sim);
+	}
+}
+
+/* Protocol 2.0 packets for the tests below; CRCs computed (poly 0x8005), layout per e-manual. */
+static const uint8_t d2_clear[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x08, 0x00, 0x10,
+				   0x01, 0x44, 0x58, 0x4C, 0x22, 0xB1, 0xDC};
+static const uint8_t d2_st_result[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04,
+				       0x00, 0x55, 0x01, 0xA4, 0x8C};
+static const uint8_t d2_st_instr[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04,
+				      0x00, 0x55, 0x02, 0xAE, 0x8C};
+static const uint8_t d2_st_range[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04,
+				      0x00, 0x55, 0x04, 0xBA, 0x8C};
+static const uint8_t d2_st_length[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04,
+				       0x00, 0x55, 0x05, 0xBF, 0x0C};
+static const uint8_t d2_st_access[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x04,
+				       0x00, 0x55, 0x07, 0xB0, 0x8C};
+/* Write LED(65) = 2; Goal Position(116) with 2 bytes; a byte at 66 (no register there) */
+static const uint8_t d2_led2[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x06, 0x00,
+				  0x03, 0x41, 0x00, 0x02, 0xC6, 0xE6};
+static const uint8_t d2_goal_short[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00,
+					0x03, 0x74, 0x00, 0x00, 0x02, 0x42, 0x4D};
+static const uint8_t d2_write66[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x06, 0x00,
+				     0x03, 0x42, 0x00, 0x00, 0xF5, 0x66};
+/* Ping of an XL430-W250 (model 1060 = 0x0424) with firmware 46 (0x2E) */
+static const uint8_t d2_ping_st_xl430[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00,
+					   0x55, 0x00, 0x24, 0x04, 0x2E, 0xFE, 0xDF};
+/* Read Registered Instruction(69), 1 byte, and its answers 1 and 0 */
+static const uint8_t d2_read69[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00,
+				    0x02, 0x45, 0x00, 0x01, 0x00, 0x3C, 0x9F};
+static const uint8_t d2_st_byte1[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x05,
+				      0x00, 0x55, 0x00, 0x01, 0x56, 0xA1};
+static const uint8_t d2_st_byte0[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x05,
+				      0x00, 0x55, 0x00, 0x00, 0x53, 0x21};
+/* Bus Watchdog(98): write 5 (100 ms), write 0, read; -1 reads FF */
+static const uint8_t d2_wd5[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x06, 0x00,
+				 0x03, 0x62, 0x00, 0x05, 0x68, 0xE4};
+static const uint8_t d2_wd0[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x06, 0x00,
+				 0x03, 0x62, 0x00, 0x00, 0x76, 0xE4};
+static const uint8_t d2_read98[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00,
+				    0x02, 0x62, 0x00, 0x01, 0x00, 0x33, 0xF3};
+static const uint8_t d2_st_byteFF[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x05,
+				       0x00, 0x55, 0x00, 0xFF, 0x51, 0x23};
+static const uint8_t d2_torque1[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x06, 0x00,
+				     0x03, 0x40, 0x00, 0x01, 0xDB, 0x66};
+static const uint8_t d2_goal3000[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x09, 0x00, 0x03,
+				      0x74, 0x00, 0xB8, 0x0B, 0x00, 0x00, 0x48, 0xE9};
+static const uint8_t d2_goal1000[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x09, 0x00, 0x03,
+				      0x74, 0x00, 0xE8, 0x03, 0x00, 0x00, 0xF0, 0xA9};
+/* Read Present Input Voltage(144, 2); 5.5 V with the alert bit (Input Voltage Error) */
+static const uint8_t d2_read144[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00,
+				     0x02, 0x90, 0x00, 0x02, 0x00, 0x18, 0x91};
+static const uint8_t d2_st_55v_alert[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x06, 0x00,
+					  0x55, 0x80, 0x37, 0x00, 0xC6, 0x63};
+/* Protocol 1.0: LED(25) = 2 and its Range Error (bit 3); Registered(44); Firmware(2) = 24 */
+static const uint8_t d1_led2[] = {0xFF, 0xFF, 0x01, 0x04, 0x03, 0x19, 0x02, 0xDC};
+static const uint8_t d1_st_range[] = {0xFF, 0xFF, 0x01, 0x02, 0x08, 0xF4};
+static const uint8_t d1_read44[] = {0xFF, 0xFF, 0x01, 0x04, 0x02, 0x2C, 0x01, 0xCB};
+static const uint8_t d1_st_byte1[] = {0xFF, 0xFF, 0x01, 0x03, 0x00, 0x01, 0xFA};
+static const uint8_t d1_read2[] = {0xFF, 0xFF, 0x01, 0x04, 0x02, 0x02, 0x01, 0xF5};
+static const uint8_t d1_st_fw24[] = {0xFF, 0xFF, 0x01, 0x03, 0x00, 0x18, 0xE3};
+
+static void test_control_table(void **state)
+{
+	struct amb_sim *sim = chain("dxl2", "1", "xl430");
+	uint8_t b[4];
+	(void)state;
+	/* LED is 0 ~ 1: 2 is a Data Range Error, and nothing changes */
+	assert_reply(sim, d2_led2, sizeof d2_led2, d2_st_range, sizeof d2_st_range);
+	assert_int_equal(amb_sim_servo_peek(sim, 1, 65, b, 1), 0);
+	assert_int_equal(b[0], 0);
+	/* two bytes of the four of Goal Position: Data Length Error */
+	assert_reply(sim, d2_goal_short, sizeof d2_goal_short, d2_st_length, sizeof d2_st_length);
+	/* 66 and 67 hold no register: Access Error */
+	assert_reply(sim, d2_write66, sizeof d2_write66, d2_st_access, sizeof d2_st_access);
+	/* the firmware version in the ping reply */
+	assert_reply(sim, d2_ping1, sizeof d2_ping1, d2_ping_st_xl430, sizeof d2_ping_st_xl430);
+	/* initial values from the e-manual: Temperature Limit 72, Velocity Limit 265, Shutdown 52 */
+	assert_int_equal(amb_sim_servo_peek(sim, 1, 31, b, 1), 0);
+	assert_int_equal(b[0], 72);
+	assert_int_equal(amb_sim_servo_peek(sim, 1, 44, b, 4), 0);
+	assert_int_equal(b[0] | b[1] << 8, 265);
+	assert_int_equal(amb_sim_servo_peek(sim, 1, 63, b, 1), 0);
+	assert_int_equal(b[0], 52);
+	amb_sim_free(sim);
+
+	/* the XM's ranges differ: Max Voltage Limit 95 ~ 160 */
+	sim = chain("dxl2", "1", "xm430");
+	{
+		uint8_t pkt[AMB_PACKET_MAX], out[64], v[2] = {90, 0};
+		int n = amb_proto_write(amb_sim_proto(sim), pkt, sizeof pkt, 1, 32, v, 2);
+		assert_reply(sim, pkt, (size_t)n, d2_st_range, sizeof d2_st_range);
+		v[0] = 150;
+		n = amb_proto_write(amb_sim_proto(sim), pkt, sizeof pkt, 1, 32, v, 2);
+		assert_int_equal(exchange(sim, pkt, (size_t)n, out, sizeof out), 11);
+		assert_int_equal(out[8], 0);
+	}
+	amb_sim_free(sim);
+
+	/* Protocol 1.0: the Range Error bit; firmware 24 */
+	sim = chain("dxl1", "1", "ax12");
+	assert_reply(sim, d1_led2, sizeof d1_led2, d1_st_range, sizeof d1_st_range);
+	assert_reply(sim, d1_read2, sizeof d1_read2, d1_st_fw24, sizeof d1_st_fw24);
+	amb_sim_free(sim);
+}
+
+static void test_registered_instruction(void **state)
+{
+	struct amb_sim *sim = chain("dxl2", "1", "xl430");
+	(void)state;
+	assert_reply(sim, d2_read69, sizeof d2_read69, d2_st_byte0, sizeof d2_st_byte0);
+	assert_reply(sim, d2_regwrite, sizeof d2_regwrite, d2_empty_st, sizeof d2_empty_st);
+	assert_reply(sim, d2_read69, sizeof d2_read69, d2_st_byte1, sizeof d2_st_byte1);
+	assert_int_equal(reg(sim, 1, AMB_REG(goal_velocity)), 0);
+	assert_reply(sim, d2_action, sizeof d2_action, d2_empty_st, sizeof d2_empty_st);
+	assert_reply(sim, d2_read69, sizeof d2_read69, d2_st_byte0, sizeof d2_st_byte0);
+	assert_int_equal(reg(sim, 1, AMB_REG(goal_velocity)), 200);
+	/* Registered Instruction is read-only */
+	{
+		uint8_t pkt[AMB_PACKET_MAX], one = 1;
+		int n = amb_proto_write(amb_sim_proto(sim), pkt, sizeof pkt, 1, 69, &one, 1);
+		assert_reply(sim, pkt, (size_t)n, d2_st_access, sizeof d2_st_access);
+	}
+	amb_sim_free(sim);
+
+	/* AX-12A: address 44 */
+	sim = chain("dxl1", "1", "ax12");
+	exchange(sim, d1_regwrite, sizeof d1_regwrite, (uint8_t[16]){0}, 16);
+	assert_reply(sim, d1_read44, sizeof d1_read44, d1_st_byte1, sizeof d1_st_byte1);
+	assert_reply(sim, d1_action_bc, sizeof d1_action_bc, NULL, 0);
+	assert_int_equal(reg(sim, 1, AMB_REG(goal_position)), 500);
+	{
+		uint8_t b;
+		assert_int_equal(amb_sim_servo_peek(sim, 1, 44, &b, 1), 0);
+		assert_int_equal(b, 0);
+	}
+	amb_sim_free(sim);
+}
+
+static void test_clear(void **state)
+{
+	struct amb_sim *sim = chain("dxl2", "1", "xl430");
+	double ticks;
+	(void)state;
+	/* two turns and 100 ticks (extended position mode's count) back within one turn */
+	amb_sim_servo_set_present(sim, 1, 2 * 4096 + 100);
+	assert_reply(sim, d2_clear, sizeof d2_clear, d2_empty_st, sizeof d2_empty_st);
+	amb_sim_servo_present(sim, 1, &ticks);
+	assert_true(fabs(ticks - 100) < 1e-9);
+	assert_int_equal(reg(sim, 1, AMB_REG(present_position)), 100);
+	amb_sim_servo_set_present(sim, 1, -50);
+	assert_reply(sim, d2_clear, sizeof d2_clear, d2_empty_st, sizeof d2_empty_st);
+	assert_int_equal(reg(sim, 1, AMB_REG(present_position)), 4046);
+
+	/* while it moves: Result Fail */
+	assert_reply(sim, d2_torque1, sizeof d2_torque1, d2_empty_st, sizeof d2_empty_st);
+	amb_sim_input(sim, d2_goal1000, sizeof d2_goal1000);
+	amb_sim_advance(sim, amb_sim_time(sim) + 0.05);
+	amb_sim_output(sim, (uint8_t[64]){0}, 64);
+	assert_int_equal(reg(sim, 1, AMB_REG(moving)), 1);
+	assert_reply(sim, d2_clear, sizeof d2_clear, d2_st_result, sizeof d2_st_result);
+
+	/* firmware before 42 has no Clear: Instruction Error */
+	amb_sim_servo_set(sim, 1, AMB_REG(firmware), 41);
+	amb_sim_advance(sim, amb_sim_time(sim) + 5);
+	assert_reply(sim, d2_clear, sizeof d2_clear, d2_st_instr, sizeof d2_st_instr);
+	amb_sim_free(sim);
+}
+
+static void test_bus_watchdog(void **state)
+{
+	struct amb_sim *sim = chain("dxl2", "1", "xl430");
+	double t0, p1, p2;
+	struct amb_sim_stats st;
+	(void)state;
+	assert_reply(sim, d2_torque1, sizeof d2_torque1, d2_empty_st, sizeof d2_empty_st);
+	assert_reply(sim, d2_goal3000, sizeof d2_goal3000, d2_empty_st, sizeof d2_empty_st);
+	/* 5 x 20 ms from the last instruction packet */
+	amb_sim_input(sim, d2_wd5, sizeof d2_wd5);
+	t0 = amb_sim_time(sim);
+	amb_sim_advance(sim, t0 + 0.099);
+	assert_int_equal(reg(sim, 1, AMB_REG(bus_watchdog)), 5);
+	assert_int_equal(reg(sim, 1, AMB_REG(moving)), 1);
+	amb_sim_advance(sim, t0 + 0.101);
+	assert_int_equal(reg(sim, 1, AMB_REG(bus_watchdog)), 0xFF);
+	amb_sim_output(sim, (uint8_t[64]){0}, 64);
+	/* it stopped there, torque still on, and stays */
+	amb_sim_servo_present(sim, 1, &p1);
+	amb_sim_advance(sim, t0 + 1.0);
+	amb_sim_servo_present(sim, 1, &p2);
+	assert_true(p1 > 2048 && p1 < 3000);
+	assert_true(p1 == p2);
+	assert_int_equal(reg(sim, 1, AMB_REG(torque_enable)), 1);
+	assert_int_equal(reg(sim, 1, AMB_REG(moving)), 0);
+	/* reads -1; goals refused with Data Range Error until cleared */
+	assert_reply(sim, d2_read98, sizeof d2_read98, d2_st_byteFF, sizeof d2_st_byteFF);
+	assert_reply(sim, d2_goal1000, sizeof d2_goal1000, d2_st_range, sizeof d2_st_range);
+	assert_reply(sim, d2_wd0, sizeof d2_wd0, d2_empty_st, sizeof d2_empty_st);
+	assert_reply(sim, d2_goal1000, sizeof d2_goal1000, d2_empty_st, sizeof d2_empty_st);
+	amb_sim_advance(sim, amb_sim_time(sim) + 2.0);
+	amb_sim_servo_present(sim, 1, &p2);
+	assert_true(fabs(p2 - 1000) < 1e-9);
+	/* packets keep it fed: one every 80 ms for a second, no trip */
+	assert_reply(sim, d2_wd5, sizeof d2_wd5, d2_empty_st, sizeof d2_empty_st);
+	for (int i = 0; i < 12; i++) {
+		amb_sim_advance(sim, amb_sim_time(sim) + 0.030); /* and 50 ms in assert_reply */
+		assert_reply(sim, d2_ping1, sizeof d2_ping1, d2_ping_st_xl430,
+			     sizeof d2_ping_st_xl430);
+	}
+	assert_int_equal(reg(sim, 1, AMB_REG(bus_watchdog)), 5);
+	amb_sim_stats(sim, &st);
+	assert_int_equal(st.watchdog_trips, 1);
+	amb_sim_free(sim);
+}
+
+static void test_health(void **state)
+{
+	struct amb_sim *sim = chain("dxl2", "1-2", "xl430");
+	struct amb_diag d;
+	double t, c0, c1;
+	uint32_t v;
+	int32_t load_acc = 0, load_dec = 0;
+	(void)state;
+	/* 100 g at 10 cm, Profile Acceleration 200 (42915 rev/min^2, 74.9 rad/s^2):
+	 * 0.075 N m, 5.4 % of 1.4 N m */
+	assert_int_equal(amb_sim_servo_set_mass(sim, 1, 0.1, 0.1), 0);
+	amb_sim_servo_set(sim, 1, AMB_REG(profile_acceleration), 200);
+	amb_sim_servo_set(sim, 1, AMB_REG(torque_enable), 1);
+	amb_sim_servo_set(sim, 1, AMB_REG(goal_position), 4000);
+	for (t = 0.01; t < 2.0; t += 0.01) {
+		int32_t load;
+		amb_sim_advance(sim, t);
+		load = (int16_t)reg(sim, 1, AMB_REG(present_load));
+		if (load > load_acc)
+			load_acc = load;
+		if (load < load_dec)
+			load_dec = load;
+	}
+	/* 0.1 % units: about +54 speeding up, -54 slowing down, 0 at rest */
+	assert_true(load_acc > 45 && load_acc < 60);
+	assert_true(load_dec < -45 && load_dec > -60);
+	assert_int_equal(reg(sim, 1, AMB_REG(present_load)), 0);
+	assert_int_equal(amb_sim_servo_set_mass(sim, 1, -1, 0.1), -1);
+	assert_int_equal(errno, EINVAL);
+
+	/* heating: a heavy load swung to and fro warms the motor, rest cools it */
+	assert_int_equal(amb_sim_servo_set_mass(sim, 1, 10.0, 0.1), 0);
+	amb_sim_servo_set(sim, 1, AMB_REG(profile_acceleration), 1000);
+	amb_sim_servo_temperature(sim, 1, &c0);
+	for (int i = 0; i < 800; i++) {
+		amb_sim_servo_set(sim, 1, AMB_REG(goal_position), i % 2 ? 2100 : 2000);
+		amb_sim_advance(sim, amb_sim_time(sim) + 0.05);
+	}
+	amb_sim_servo_temperature(sim, 1, &c1);
+	assert_true(c1 > c0 + 5);
+	assert_int_equal(reg(sim, 1, AMB_REG(present_temperature)), (uint32_t)lround(c1));
+	amb_sim_advance(sim, amb_sim_time(sim) + 600);
+	amb_sim_servo_temperature(sim, 1, &c0);
+	assert_true(c0 < 30.5 && c0 < c1);
+
+	/* over-temperature: surroundings at 90 deg C, the servo passes its 72 deg C limit */
+	assert_int_equal(amb_sim_fault(sim, "2:overtemp=90", &d), 0);
+	amb_sim_servo_set(sim, 2, AMB_REG(torque_enable), 1);
+	t = amb_sim_time(sim);
+	amb_sim_advance(sim, t + 60);
+	assert_int_equal(reg(sim, 2, AMB_REG(hardware_error)), 0);
+	assert_true(reg(sim, 2, AMB_REG(present_temperature)) > 60);
+	for (int i = 1; i <= 30; i++)
+		amb_sim_advance(sim, t + 60 + i);
+	assert_int_equal(reg(sim, 2, AMB_REG(hardware_error)), 0x04);
+	assert_int_equal(reg(sim, 2, AMB_REG(torque_enable)), 0);
+	assert_int_equal(reg(sim, 1, AMB_REG(hardware_error)), 0);
+	amb_sim_free(sim);
+
+	/* under-voltage: 5.5 V, under the 6.0 V Min Voltage Limit: the alert bit, torque stays */
+	sim = chain("dxl2", "1", "xl430");
+	assert_int_equal(amb_sim_fault(sim, "undervolt=5.5@1s", &d), 0);
+	amb_sim_servo_set(sim, 1, AMB_REG(torque_enable), 1);
+	amb_sim_advance(sim, 0.5);
+	assert_int_equal(reg(sim, 1, AMB_REG(present_voltage)), 120);
+	amb_sim_advance(sim, 1.5);
+	assert_reply(sim, d2_read144, sizeof d2_read144, d2_st_55v_alert, sizeof d2_st_55v_alert);
+	assert_int_equal(reg(sim, 1, AMB_REG(hardware_error)), 0x01);
+	assert_int_equal(reg(sim, 1, AMB_REG(torque_enable)), 1);
+	assert_int_equal(amb_sim_servo_get(sim, 1, AMB_REG(present_voltage), &v), 0);
+	assert_int_equal(v, 55);
+	/* a value is required */
+	assert_int_equal(amb_sim_fault(sim, "undervolt", &d), -1);
+	assert_non_null(strstr(d.msg, "undervolt=5.5"));
+	amb_sim_free(sim);
+}
+
+/* Echo on: what the host reads back starts with exactly what it wrote. */
+static void test_echo(void **state)
+{
+	struct amb_sim *sim = chain("dxl2", "1-2", "xl430");
+	uint8_t out[256];
+	size_t n;
+	(void)state;
+	as_emanual_servo(sim, 1);
+	as_emanual_servo(sim, 2);
+	amb_sim_set_echo(sim, 1);
+	n = exchange(sim, d2_ping1, sizeof d2_ping1, out, sizeof out);
+	assert_int_equal(n, sizeof d2_ping1 + sizeof d2_ping1_st);
+	assert_memory_equal(out, d2_ping1, sizeof d2_ping1);
+	assert_memory_equal(out + sizeof d2_ping1, d2_ping1_st, sizeof d2_ping1_st);
+	/* the echo is in as soon as the host's last byte is out; the reply a return delay later */
+	amb_sim_input(sim, d2_syncwrite, sizeof d2_syncwrite);
+	assert_int_equal(amb_sim_output(sim, out, sizeof out), sizeof d2_syncwrite);
+	assert_memory_equal(out, d2_syncwrite, sizeof d2_syncwrite);
+	amb_sim_input(sim, d2_ping_bc, sizeof d2_ping_bc);
+	assert_int_equal(amb_sim_output(sim, out, sizeof out), sizeof d2_ping_bc);
+	amb_sim_advance(sim, amb_sim_time(sim) + 0.01);
+	assert_int_equal(amb_sim_output(sim, out, sizeof out), 28);
+	assert_memory_equal(out, d2_ping1_st, 14);
+	/* off again: replies only */
+	amb_sim_set_echo(sim, 0);
+	assert_reply(sim, d2_ping1, sizeof d2_ping1, d2_ping1_st, sizeof d2_ping1_st);
+	amb_sim_free(sim);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -728,6 +1161,14 @@ int main(void)
 	    cmocka_unit_test(test_faults),
 	    cmocka_unit_test(test_wire_robustness),
 	    cmocka_unit_test(test_chain_api),
+	    cmocka_unit_test(test_dxl2_fast_bulk_read),
+	    cmocka_unit_test(test_fast_read_faults),
+	    cmocka_unit_test(test_control_table),
+	    cmocka_unit_test(test_registered_instruction),
+	    cmocka_unit_test(test_clear),
+	    cmocka_unit_test(test_bus_watchdog),
+	    cmocka_unit_test(test_health),
+	    cmocka_unit_test(test_echo),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

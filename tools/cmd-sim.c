@@ -21,6 +21,7 @@ struct config {
 	const char *ids;
 	long baud;
 	int pace;
+	int echo;
 	const char *faults[64];
 	int nfaults;
 	const char *record;
@@ -49,6 +50,8 @@ static void help(void)
 	       "  --baud B         baud rate, 1200..20000000 (default 1000000)\n"
 	       "  --pace           send and receive at the pace the baud rate allows,\n"
 	       "                   with each servo's return delay\n"
+	       "  --echo           echo every byte the host sends back to it before any\n"
+	       "                   reply, as a half-duplex adapter without echo cancelling does\n"
 	       "  --fault SPEC     misbehave on purpose (repeatable), e.g. 3:noreply,\n"
 	       "                   all:bitflip=0.001, 5:overload@2.0s, 7:vanish@1.5s,\n"
 	       "                   2:late=3ms, 4:crc, drop=0.01 (docs/simulator.md)\n"
@@ -85,6 +88,7 @@ static int parse(int argc, char **argv, struct config *c)
 	    {"ids", required_argument, NULL, 'i'},
 	    {"baud", required_argument, NULL, 'b'},
 	    {"pace", no_argument, NULL, 'P'},
+	    {"echo", no_argument, NULL, 'e'},
 	    {"fault", required_argument, NULL, 'f'},
 	    {"record", required_argument, NULL, 'r'},
 	    {"duration", required_argument, NULL, 'd'},
@@ -115,6 +119,9 @@ static int parse(int argc, char **argv, struct config *c)
 			break;
 		case 'P':
 			c->pace = 1;
+			break;
+		case 'e':
+			c->echo = 1;
 			break;
 		case 'f':
 			if (c->nfaults == (int)(sizeof c->faults / sizeof c->faults[0]))
@@ -209,6 +216,7 @@ int cmd_sim(int argc, char **argv)
 		}
 	if (c.seed)
 		amb_sim_seed(sim, (uint64_t)c.seed);
+	amb_sim_set_echo(sim, c.echo);
 	for (int i = 0; i < c.nfaults; i++) {
 		struct amb_diag d;
 		long lo, hi;

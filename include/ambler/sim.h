@@ -151,6 +151,10 @@ AMB_API int amb_sim_servo_set(struct amb_sim *sim, int id, size_t reg, uint32_t 
 AMB_API int amb_sim_servo_peek(const struct amb_sim *sim, int id, unsigned addr, uint8_t *buf,
 			       size_t n);
 
+/** Test hook: put n raw bytes at addr of servo id's control table (no checks, no reply). */
+AMB_API int amb_sim_servo_poke(struct amb_sim *sim, int id, unsigned addr, const uint8_t *buf,
+			       size_t n);
+
 /**
  * Test hook: an external hand moves servo id to ticks. With torque off the
  * position stays there; with torque on the servo drives back to its goal.

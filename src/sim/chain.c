@@ -765,6 +765,19 @@ int amb_sim_servo_peek(const struct amb_sim *sim, int id, unsigned addr, uint8_t
 	return 0;
 }
 
+int amb_sim_servo_poke(struct amb_sim *sim, int id, unsigned addr, const uint8_t *buf, size_t n)
+{
+	struct sim_servo *s = servo_of(sim, id);
+	if (!s)
+		return -1;
+	if (addr > s->model->ctl_size || n > s->model->ctl_size - addr) {
+		errno = EINVAL;
+		return -1;
+	}
+	memcpy(s->ctl + addr, buf, n);
+	return 0;
+}
+
 int amb_sim_servo_set_present(struct amb_sim *sim, int id, double ticks)
 {
 	struct sim_servo *s = servo_of(sim, id);
