@@ -189,18 +189,23 @@ void amb_sim_advance(struct amb_sim *sim, double t_s)
 {
 	if (!(t_s > sim->now_s))
 		return;
-	/* a Bus Watchdog that runs out on the way stops its servo at that moment */
+	/* a Bus Watchdog that runs out on the way stops its servo at that moment; a fault that
+	 * starts on the way acts from its start */
 	for (;;) {
-		double trip = INFINITY;
+		double next = INFINITY;
 		for (int i = 0; i < sim->nservos; i++)
-			trip = fmin(trip, sim_watchdog_due(sim, sim->owned[i]));
-		if (!(trip < t_s))
+			next = fmin(next, sim_watchdog_due(sim, sim->owned[i]));
+		for (int i = 0; i < sim->nfaults; i++)
+			if (sim->faults[i].at_s > sim->now_s)
+				next = fmin(next, sim->faults[i].at_s);
+		if (!(next < t_s))
 			break;
-		if (trip > sim->now_s)
-			step_all(sim, trip);
+		if (next > sim->now_s)
+			step_all(sim, next);
 		for (int i = 0; i < sim->nservos; i++)
 			if (sim_watchdog_due(sim, sim->owned[i]) <= sim->now_s)
 				sim_watchdog_trip(sim, sim->owned[i]);
+		sim_fault_fire(sim);
 	}
 	step_all(sim, t_s);
 	sim_fault_fire(sim);
