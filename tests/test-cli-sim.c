@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <termios.h>
 #include <unistd.h>
 
 struct sim_proc {
@@ -186,6 +187,44 @@ static void test_bench_section(void **state)
 	free(out);
 }
 
+/* --echo: a client reads its own bytes back first, then the reply, as through an echoing
+ * half-duplex adapter. */
+static void test_echo(void **state)
+{
+	/* e-manual ping of id 1; an XL430-W250 (1060) with firmware 46 answers */
+	static const uint8_t ping[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x03, 0x00, 0x01, 0x19, 0x4E};
+	static const uint8_t reply[] = {0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00,
+					0x55, 0x00, 0x24, 0x04, 0x2E, 0xFE, 0xDF};
+	uint8_t got[64];
+	size_t n = 0;
+	struct sim_proc s;
+	struct termios t;
+	int fd;
+	(void)state;
+	sim_start(&s, "--ids 1 --echo");
+	fd = open(s.path, O_RDWR | O_NOCTTY);
+	assert_true(fd >= 0);
+	assert_int_equal(tcgetattr(fd, &t), 0);
+	cfmakeraw(&t);
+	assert_int_equal(tcsetattr(fd, TCSANOW, &t), 0);
+	assert_int_equal(write(fd, ping, sizeof ping), (ssize_t)sizeof ping);
+	while (n < sizeof ping + sizeof reply) {
+		struct pollfd p = {.fd = fd, .events = POLLIN};
+		ssize_t r;
+		if (poll(&p, 1, 10000) != 1)
+			break;
+		r = read(fd, got + n, sizeof got - n);
+		if (r <= 0)
+			break;
+		n += (size_t)r;
+	}
+	assert_int_equal(n, sizeof ping + sizeof reply);
+	assert_memory_equal(got, ping, sizeof ping);
+	assert_memory_equal(got + sizeof ping, reply, sizeof reply);
+	close(fd);
+	assert_int_equal(sim_stop(&s), 0);
+}
+
 static void test_usage(void **state)
 {
 	char *out = NULL, *err = NULL;
@@ -211,6 +250,13 @@ static void test_usage(void **state)
 	assert_int_equal(tu_run(NULL, &err, "%s sim --ids 1-4 --fault 5-8:crc", AMBLER_TEST_BINARY), 2);
 	free(err);
 	assert_int_equal(tu_run(NULL, &err, "%s sim --ids 1-4 --fault 4-8:crc --duration 0.05", AMBLER_TEST_BINARY), 0);
+	free(err);
+	/* faults that could never fire are refused */
+	assert_int_equal(tu_run(NULL, &err, "%s sim --ids 1-4 --fault 2:crc=0", AMBLER_TEST_BINARY), 2);
+	assert_non_null(strstr(err, "fault '2:crc=0': probability must be in (0, 1]"));
+	free(err);
+	assert_int_equal(tu_run(NULL, &err, "%s sim --ids 1-4 --fault 2:overtemp", AMBLER_TEST_BINARY), 2);
+	assert_non_null(strstr(err, "'overtemp' needs a value"));
 	free(err);
 	assert_int_equal(tu_run(NULL, &err, "%s sim --ids 1-300", AMBLER_TEST_BINARY), 2);
 	assert_non_null(strstr(err, "--ids"));
@@ -248,6 +294,7 @@ int main(void)
 	    cmocka_unit_test(test_scan_dxl2),	  cmocka_unit_test(test_scan_feetech_and_faults),
 	    cmocka_unit_test(test_paced),	  cmocka_unit_test(test_nothing_answers),
 	    cmocka_unit_test(test_bench_section), cmocka_unit_test(test_usage),
+	    cmocka_unit_test(test_echo),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
