@@ -1109,6 +1109,13 @@ static void test_health(void **state)
 	assert_int_equal(reg(sim, 1, AMB_REG(torque_enable)), 1);
 	assert_int_equal(amb_sim_servo_get(sim, 1, AMB_REG(present_voltage), &v), 0);
 	assert_int_equal(v, 55);
+	/* a fault for a servo not in the chain would never fire: the check names it */
+	assert_int_equal(amb_sim_fault_check(sim, &d), 0);
+	assert_int_equal(amb_sim_fault(sim, "4:late=30ms", &d), 0);
+	assert_int_equal(amb_sim_fault_check(sim, &d), -1);
+	assert_non_null(strstr(d.msg, "fault '4:late=30ms': no such servo in the chain"));
+	assert_int_equal(amb_sim_add(sim, 4, "xl430"), 0);
+	assert_int_equal(amb_sim_fault_check(sim, &d), 0);
 	/* a value is required */
 	assert_int_equal(amb_sim_fault(sim, "undervolt", &d), -1);
 	assert_non_null(strstr(d.msg, "undervolt=5.5"));

@@ -146,6 +146,14 @@ int run_open_bus(struct run_setup *rs, const struct run_options *o)
 				return CLI_EXIT_USAGE;
 			}
 		}
+		{
+			struct amb_diag d = {0};
+			if (amb_sim_fault_check(rs->sim, &d) < 0) {
+				cli_error("--sim-fault: %s", d.msg);
+				run_close(rs);
+				return CLI_EXIT_USAGE;
+			}
+		}
 		place_sim_servos(rs, o->sim_start);
 		bc.transport = "sim";
 		bc.transport_arg = rs->sim;

@@ -100,6 +100,12 @@ AMB_API uint32_t amb_sim_baud(const struct amb_sim *sim);
  * @return 0, or -1 with EINVAL and d->msg saying what is wrong.
  */
 AMB_API int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d);
+/**
+ * Check that every fault names a servo of the chain (added by now): one
+ * that names none would never fire.
+ * @return 0, or -1 with EINVAL and d->msg naming the fault.
+ */
+AMB_API int amb_sim_fault_check(const struct amb_sim *sim, struct amb_diag *d);
 /** Remove every fault (alarms already raised stay until reboot). */
 AMB_API void amb_sim_fault_clear(struct amb_sim *sim);
 

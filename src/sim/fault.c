@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -175,7 +176,23 @@ int amb_sim_fault(struct amb_sim *sim, const char *spec, struct amb_diag *d)
 			return amb_diag_set(d, "", 0, EINVAL,
 					    "fault '%s': bad time after '@' (e.g. @1.5s)", spec);
 	}
+	snprintf(f.spec, sizeof f.spec, "%s", spec);
 	sim->faults[sim->nfaults++] = f;
+	return 0;
+}
+
+int amb_sim_fault_check(const struct amb_sim *sim, struct amb_diag *d)
+{
+	for (int i = 0; i < sim->nfaults; i++) {
+		const struct sim_fault *f = &sim->faults[i];
+		int found = f->bus;
+		for (int id = f->id_lo; !found && id <= f->id_hi && id < SIM_IDS; id++)
+			found = sim->servo[id] != NULL;
+		if (!found)
+			return amb_diag_set(d, "", 0, EINVAL,
+					    "fault '%s': no such servo in the chain, it would never fire",
+					    f->spec);
+	}
 	return 0;
 }
 

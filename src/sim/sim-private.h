@@ -39,6 +39,7 @@ struct sim_fault {
 	double value;	  /* probability or seconds */
 	double at_s;	  /* active from this chain time on */
 	int fired;	  /* one-shot kinds: already applied */
+	char spec[64];	  /* as given, for messages */
 };
 
 struct sim_servo {
