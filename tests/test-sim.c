@@ -6,6 +6,7 @@
  */
 #include "testutil.h"
 
+#include "ambler/bus.h"
 #include "ambler/proto.h"
 #include "ambler/sim.h"
 
@@ -1148,6 +1149,23 @@ static void test_echo(void **state)
 	/* off again: replies only */
 	amb_sim_set_echo(sim, 0);
 	assert_reply(sim, d2_ping1, sizeof d2_ping1, d2_ping1_st, sizeof d2_ping1_st);
+
+	/* through the in-process transport, as the bus sees it: echo, then the reply */
+	amb_sim_set_echo(sim, 1);
+	{
+		const struct amb_transport_ops *t = amb_transport_find("sim");
+		void *link;
+		assert_non_null(t);
+		link = t->open("", 1000000, sim, 0);
+		assert_non_null(link);
+		assert_int_equal(t->write(link, d2_read, sizeof d2_read), (ssize_t)sizeof d2_read);
+		n = (size_t)t->read(link, out, sizeof d2_read + 15, 100000);
+		assert_int_equal(n, sizeof d2_read + 15);
+		assert_memory_equal(out, d2_read, sizeof d2_read);
+		assert_int_equal(out[sizeof d2_read + 4], 1); /* a status of id 1 */
+		assert_int_equal(out[sizeof d2_read + 7], 0x55);
+		t->close(link);
+	}
 	amb_sim_free(sim);
 }
 
