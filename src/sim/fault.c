@@ -211,7 +211,9 @@ const struct sim_fault *sim_fault_active(const struct amb_sim *sim, enum sim_fau
 			continue;
 		if (bus_only ? !f->bus : !(f->bus || (id >= f->id_lo && id <= f->id_hi)))
 			continue;
-		if (!best || f->value > best->value)
+		/* the strongest: the highest probability, delay or heat, the lowest supply */
+		if (!best || (kind == SIM_F_UNDERVOLT ? f->value < best->value
+						      : f->value > best->value))
 			best = f;
 	}
 	return best;
