@@ -14,6 +14,9 @@ if(TARGET gen-motions)
   target_compile_definitions(ambler_testutil PUBLIC AMBLER_TEST_GEN_MOTIONS="$<TARGET_FILE:gen-motions>")
 endif()
 
+# The installed library, man pages and package: tests/install/.
+add_subdirectory(install)
+
 file(GLOB AMBLER_TESTS CONFIGURE_DEPENDS test-*.c)
 if(NOT AMBLER_HAVE_ROS2)
   list(FILTER AMBLER_TESTS EXCLUDE REGEX "/test-ros2\\.c$")
@@ -25,6 +28,10 @@ foreach(src IN LISTS AMBLER_TESTS)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
 endforeach()
+# Parsers on megabytes of adversarial text: linear ones take seconds (a
+# minute in the sanitizer build on a loaded machine), a quadratic one many
+# minutes to days, so the timeout is the test.
+set_tests_properties(test-linear PROPERTIES TIMEOUT 300)
 
 # Fuzz targets: fuzz/fuzz-<parser>.c define LLVMFuzzerTestOneInput. Under
 # ctest each runs through a driver that replays its corpus and then mutates

@@ -98,6 +98,18 @@ AMB_API const struct amb_transport_ops *amb_transport_at(size_t i);
  */
 AMB_API int amb_baud_check(long baud);
 
+/**
+ * The baud rule of a puppet's bus: amb_baud_check(), and a rate that a
+ * servo model of the protocol can be set to (its Baud Rate register in the
+ * model tables); any other rate talks to no servo of that protocol.
+ * @param why  when not NULL, filled on failure with a sentence that lists
+ *             the protocol's rates ("57601 is not a baud rate of dxl2
+ *             servos (9600, 57600, ...)"), cut to cap bytes.
+ * @return 0, or -1 with errno EINVAL (not such a rate) or ENOENT (unknown
+ *         protocol).
+ */
+AMB_API int amb_bus_baud_check(const char *protocol, long baud, char *why, size_t cap);
+
 /** How to open a bus. Start from amb_bus_config_init(). */
 struct amb_bus_config {
 	const char *protocol;	 /**< codec: "dxl2", "dxl1", "scs", "sts" */
