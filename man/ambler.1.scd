@@ -419,9 +419,15 @@ output is the terminal's path; open it like a serial port
 	Send and receive at the pace the baud rate allows, with each servo's
 	return delay.
 
+*--echo*
+	Echo every byte the host sends back to it before any reply, as a
+	half-duplex adapter without echo cancelling does.
+
 *--fault* _SPEC_
 	Misbehave on purpose (repeatable), e.g. 3:noreply, all:bitflip=0.001,
-	5:overload@2.0s, 7:vanish@1.5s, 2:late=3ms, 4:crc, drop=0.01.
+	5:overload@2.0s, 7:vanish@1.5s, 2:late=3ms, 4:crc, drop=0.01,
+	3:overtemp=90, undervolt=5.5@10s. A fault for a servo not in the
+	chain, or with probability 0, is refused.
 
 *--record* _FILE_
 	Log the traffic as CSV (t\_s,dir,bytes).
