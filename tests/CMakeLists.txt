@@ -73,3 +73,24 @@ if(AMBLER_HAVE_ROS2)
   set_tests_properties(test-ros2 test-loop PROPERTIES ENVIRONMENT
     "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml")
 endif()
+
+# The tests drive the transport users get on a real port, libserialport's,
+# against the simulator's pseudo-terminal; libserialport 0.1.1 refuses ptys,
+# so every test runs with a shim that answers its sysfs look-up and
+# modem-line calls for ptys (docs/bus.md, "Testing the real transport").
+if(AMBLER_HAVE_SERIALPORT)
+  add_library(ambler-pty-shim MODULE pty-shim.c)
+  # preloaded into sanitized programs too: the shim itself stays plain
+  set_property(TARGET ambler-pty-shim PROPERTY COMPILE_OPTIONS -Wall -Wextra)
+  set_property(TARGET ambler-pty-shim PROPERTY LINK_OPTIONS "")
+  target_link_libraries(ambler-pty-shim PRIVATE ${CMAKE_DL_LIBS})
+  get_property(ambler_all_tests DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS ambler_all_tests)
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:ambler-pty-shim>")
+    if(AMBLER_SANITIZE)
+      # ASan wants to be first in the library list; the shim comes before it
+      set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT_MODIFICATION
+        "ASAN_OPTIONS=string_prepend:verify_asan_link_order=0:")
+    endif()
+  endforeach()
+endif()

@@ -9,6 +9,8 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <glob.h>
+#include <grp.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -59,6 +61,50 @@ int cli_bad_option(void)
 const char *cli_port_strerror(int err)
 {
 	return err == ENOTTY ? "not a serial port or terminal" : amb_strerror(err);
+}
+
+/* The serial ports of this machine, ", "-separated, for "no such port". */
+static void list_ports(char *out, size_t cap)
+{
+	static const char *const patterns[] = {"/dev/ttyUSB*", "/dev/ttyACM*", "/dev/ttyAMA*",
+					       "/dev/serial/by-id/*"};
+	size_t len = 0;
+	out[0] = '\0';
+	for (size_t i = 0; i < sizeof patterns / sizeof patterns[0]; i++) {
+		glob_t g;
+		if (glob(patterns[i], 0, NULL, &g) != 0)
+			continue;
+		for (size_t k = 0; k < g.gl_pathc && len + strlen(g.gl_pathv[k]) + 3 < cap; k++)
+			len += (size_t)snprintf(out + len, cap - len, "%s%s", len ? ", " : "",
+						g.gl_pathv[k]);
+		globfree(&g);
+	}
+}
+
+void cli_port_error(const char *port, const char *what, int err)
+{
+	const char *sep = what && *what ? ": " : "";
+	what = what ? what : "";
+	if (err == EACCES) {
+		struct stat st;
+		struct group *gr = stat(port, &st) == 0 ? getgrgid(st.st_gid) : NULL;
+		if (gr)
+			cli_error("%s%s%s: permission denied: join the group '%s' "
+				  "(sudo usermod -aG %s $USER, then log in again)",
+				  port, sep, what, gr->gr_name, gr->gr_name);
+		else
+			cli_error("%s%s%s: permission denied", port, sep, what);
+	} else if (err == EBUSY) {
+		cli_error("%s%s%s: port busy: another program (another ambler?) has it open", port,
+			  sep, what);
+	} else if (err == ENOENT) {
+		char list[1024];
+		list_ports(list, sizeof list);
+		cli_error("%s%s%s: no such port (serial ports here: %s)", port, sep, what,
+			  *list ? list : "none");
+	} else {
+		cli_error("%s%s%s: %s", port, sep, what, cli_port_strerror(err));
+	}
 }
 
 const char *cli_data_path(const char *item)

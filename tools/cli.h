@@ -112,6 +112,12 @@ const char *cli_model_names(void);
 /* Why a port failed to open, in a user's words ("not a serial port or
  * terminal" for ENOTTY). */
 const char *cli_port_strerror(int err);
+/*
+ * Say why port did not open, with what to do: the group to join (EACCES),
+ * that another program holds it (EBUSY), the serial ports there are
+ * (ENOENT). what is printed after the port, e.g. "cannot open the serial bus".
+ */
+void cli_port_error(const char *port, const char *what, int err);
 
 /* --gait walk|trot|run of an example (fit, import-thesis). Returns 0, or
  * CLI_EXIT_USAGE after the message. */

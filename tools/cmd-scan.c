@@ -21,8 +21,10 @@ static void help(void)
 	       "  --protocol P      dxl2, dxl1, scs or sts\n"
 	       "  --baud B          baud rate, 1200..20000000 (default 1000000)\n"
 	       "  --ids A-B         ids to try, within the protocol's (default: all of them)\n"
-	       "  --transport T     pty or serial (default: pty for /dev/pts/*, else serial\n"
-	       "                    when built with libserialport)\n"
+	       "  --transport T     pty (termios) or serial (libserialport); default: serial\n"
+	       "                    when built with libserialport, else pty\n"
+	       "  --echo E          auto, on or off: the adapter echoes what it sends\n"
+	       "                    (default auto: the first ping tells)\n"
 	       "  --margin-us US    added to every reply timeout (default: the transport's)\n"
 	       "  -h, --help\n");
 }
@@ -36,6 +38,7 @@ int cmd_scan(int argc, char **argv)
 	    {"ids", required_argument, NULL, 'i'},
 	    {"transport", required_argument, NULL, 't'},
 	    {"margin-us", required_argument, NULL, 'm'},
+	    {"echo", required_argument, NULL, 'e'},
 	    CLI_OPT_HELP,
 	    {NULL, 0, NULL, 0},
 	};
@@ -45,7 +48,7 @@ int cmd_scan(int argc, char **argv)
 	const struct amb_proto *p;
 	struct amb_bus *bus;
 	const char *port = NULL, *protocol = NULL, *transport = NULL, *ids = NULL;
-	int first = 0, last, opt, n;
+	int first = 0, last, opt, n, echo = AMB_ECHO_AUTO;
 	long baud = 1000000, margin = -1;
 
 	while ((opt = cli_getopt(argc, argv, &cl)) > 0) {
@@ -65,6 +68,10 @@ int cmd_scan(int argc, char **argv)
 			break;
 		case 't':
 			transport = optarg;
+			break;
+		case 'e':
+			if (amb_bus_echo_from_name(optarg, &echo))
+				return cli_usage_error("--echo: '%s' is not auto, on or off", optarg);
 			break;
 		case 'm':
 			if (amb_parse_long(optarg, &margin) || margin < 0 || margin > 10000000)
@@ -88,9 +95,7 @@ int cmd_scan(int argc, char **argv)
 	if (ids && cli_parse_id_range("--ids", ids, p->max_id, &first, &last))
 		return CLI_EXIT_USAGE;
 	if (!transport)
-		transport = !strncmp(port, "/dev/pts/", 9) || !amb_transport_find("serial")
-				? "pty"
-				: "serial";
+		transport = amb_transport_default();
 	if (!amb_transport_find(transport) || !strcmp(transport, "sim"))
 		return cli_usage_error("--transport: '%s' is not pty or serial", transport);
 
@@ -100,9 +105,10 @@ int cmd_scan(int argc, char **argv)
 	c.port = port;
 	c.baud = (uint32_t)baud;
 	c.margin_us = margin;
+	c.echo = echo;
 	bus = amb_bus_open(&c);
 	if (!bus) {
-		cli_error("%s: %s", port, cli_port_strerror(errno));
+		cli_port_error(port, NULL, errno);
 		return CLI_EXIT_IO;
 	}
 	n = amb_bus_scan(bus, first, last, found,

@@ -150,8 +150,9 @@ int run_open_bus(struct run_setup *rs, const struct run_options *o)
 		bc.transport = "sim";
 		bc.transport_arg = rs->sim;
 	} else {
-		bc.transport = !strncmp(port, "/dev/pts/", 9) ? "pty" : "serial";
+		bc.transport = amb_transport_default(); /* the one rule, pty or device */
 		bc.port = port;
+		bc.echo = p->echo;
 		if (o->n_faults) {
 			cli_error("--sim-fault needs the simulated bus");
 			return CLI_EXIT_USAGE;
@@ -159,8 +160,9 @@ int run_open_bus(struct run_setup *rs, const struct run_options *o)
 	}
 	rs->bus = amb_bus_open(&bc);
 	if (!rs->bus) {
-		cli_error("%s: cannot open the %s bus: %s", port, bc.transport,
-			  cli_port_strerror(errno));
+		char what[64];
+		snprintf(what, sizeof what, "cannot open the %s bus", bc.transport);
+		cli_port_error(port, what, errno);
 		run_close(rs);
 		return CLI_EXIT_IO;
 	}

@@ -83,6 +83,12 @@ struct amb_transport_ops {
 AMB_API const struct amb_transport_ops *amb_transport_find(const char *name);
 /** @return the i-th transport compiled in, or NULL past the end. */
 AMB_API const struct amb_transport_ops *amb_transport_at(size_t i);
+/**
+ * The transport for a device path, the one rule of run, scan, calibrate and
+ * amb_bus_config_init(): "serial" (libserialport) when compiled in, else
+ * "pty" (termios). Pseudo-terminals get the same one.
+ */
+AMB_API const char *amb_transport_default(void);
 
 /* ---- the bus ---- */
 
@@ -98,10 +104,21 @@ AMB_API const struct amb_transport_ops *amb_transport_at(size_t i);
  */
 AMB_API int amb_baud_check(long baud);
 
+/** Whether the adapter echoes what it sends (half-duplex adapters without echo cancelling). */
+enum amb_bus_echo {
+	AMB_ECHO_AUTO, /**< find out from the first transaction (a ping at start) */
+	AMB_ECHO_ON,   /**< every frame sent comes back first: match it and drop it */
+	AMB_ECHO_OFF,  /**< nothing comes back but the servos' answers */
+};
+/** "auto", "on", "off" to *out. @return 0, or -1 with errno EINVAL. */
+AMB_API int amb_bus_echo_from_name(const char *name, int *out);
+/** @return "auto", "on" or "off". */
+AMB_API const char *amb_bus_echo_name(int echo);
+
 /** How to open a bus. Start from amb_bus_config_init(). */
 struct amb_bus_config {
 	const char *protocol;	 /**< codec: "dxl2", "dxl1", "scs", "sts" */
-	const char *transport;	 /**< "sim", "pty", "serial" (default "serial") */
+	const char *transport;	 /**< "sim", "pty", "serial" (default amb_transport_default()) */
 	const char *port;	 /**< device path for pty and serial */
 	void *transport_arg;	 /**< "sim": the struct amb_sim * (not owned) */
 	uint32_t baud;		 /**< default 1000000 */
@@ -111,9 +128,10 @@ struct amb_bus_config {
 	unsigned retries;	 /**< extra attempts of a unicast transaction (default 2) */
 	size_t fault_ring;	 /**< fault records kept until drained (default 256) */
 	int no_fast_read;	 /**< read positions by plain sync read even on Protocol 2.0 */
+	int echo;		 /**< enum amb_bus_echo (default auto; "sim" never echoes) */
 };
 
-/** Fill c with the defaults (transport "serial", 1 Mbps, 2 retries, ...). */
+/** Fill c with the defaults (amb_transport_default(), 1 Mbps, 2 retries, echo auto, ...). */
 AMB_API void amb_bus_config_init(struct amb_bus_config *c);
 
 struct amb_bus;
@@ -252,8 +270,12 @@ struct amb_bus_totals {
 	uint64_t replies;	 /**< status packets accepted */
 	uint64_t reply_delay_us; /**< return delays the accepted replies include */
 	uint64_t garbage_bytes;	 /**< bytes skipped while resynchronising */
+	uint64_t echo_bytes;	 /**< our own bytes the adapter echoed, matched and dropped */
+	uint64_t echo_faults;	 /**< echoes that did not match what was sent, or never came */
 };
 AMB_API void amb_bus_totals(const struct amb_bus *b, struct amb_bus_totals *t);
+/** @return AMB_ECHO_ON or AMB_ECHO_OFF, or AMB_ECHO_AUTO while nothing has been sent. */
+AMB_API int amb_bus_echo(const struct amb_bus *b);
 
 /** Kinds of fault records. */
 enum amb_bus_fault_kind {
@@ -262,6 +284,7 @@ enum amb_bus_fault_kind {
 	AMB_FAULT_STATUS,      /**< error byte set; detail: the byte */
 	AMB_FAULT_HWERR,       /**< alarm raised (alert bit / alarm bits); detail: the byte */
 	AMB_FAULT_UNEXPECTED,  /**< a packet nobody asked for; detail: its id */
+	AMB_FAULT_ECHO,	       /**< the echo of a frame differed (collision, wiring) or was short; detail: bytes that matched */
 };
 
 /** One fault record. */

@@ -46,6 +46,7 @@ enum amb_errno {
 	AMB_ERANGE,                 /**< value outside the calibrated range */
 	AMB_EFIT,                   /**< fit residual above threshold */
 	AMB_ENOTSUP,                /**< not supported by this protocol/model */
+	AMB_EECHO,                  /**< the adapter's echo differed from what was sent */
 	AMB_ELAST
 };
 

@@ -81,6 +81,7 @@ struct amb_puppet {
 	char protocol[16]; /**< codec name, e.g. "dxl2" */
 	char port[256];	   /**< device path, or "sim" for the in-process simulated chain */
 	long baud;
+	int echo;	  /**< bus.echo: enum amb_bus_echo (auto, on, off) */
 	double rate_hz;	  /**< control rate */
 	int read_every;	  /**< sync read of present positions every n-th cycle */
 	int fault_policy; /**< enum amb_fault_policy */

@@ -23,6 +23,7 @@ static const char *const amb_messages[] = {
 	[AMB_ERANGE - AMB_EBASE] = "value outside calibrated range",
 	[AMB_EFIT - AMB_EBASE] = "fit residual above threshold",
 	[AMB_ENOTSUP - AMB_EBASE] = "not supported by this protocol or model",
+	[AMB_EECHO - AMB_EBASE] = "the adapter's echo differs from what was sent (bus collision or wiring)",
 };
 
 const char *amb_strerror(int errnum)

@@ -29,6 +29,28 @@ const struct amb_transport_ops *amb_transport_find(const char *name)
 	return NULL;
 }
 
+const char *amb_transport_default(void)
+{
+	return AMBLER_HAVE_SERIALPORT ? "serial" : "pty";
+}
+
+int amb_bus_echo_from_name(const char *name, int *out)
+{
+	static const char *const names[] = {"auto", "on", "off"};
+	for (int i = 0; name && i < 3; i++)
+		if (!strcmp(name, names[i])) {
+			*out = i;
+			return 0;
+		}
+	errno = EINVAL;
+	return -1;
+}
+
+const char *amb_bus_echo_name(int echo)
+{
+	return echo == AMB_ECHO_ON ? "on" : echo == AMB_ECHO_OFF ? "off" : "auto";
+}
+
 const struct amb_transport_ops *amb_transport_at(size_t i)
 {
 	return i < sizeof transports / sizeof transports[0] ? transports[i] : NULL;
@@ -51,6 +73,7 @@ struct amb_bus {
 	unsigned retries;
 	int fast_read;
 	int per_servo_read; /* no sync read on this protocol's servos */
+	int echo;	    /* enum amb_bus_echo; auto until the first frame tells */
 
 	struct bus_servo servo[BUS_IDS];
 	int n;
@@ -82,7 +105,7 @@ int amb_baud_check(long baud)
 void amb_bus_config_init(struct amb_bus_config *c)
 {
 	memset(c, 0, sizeof *c);
-	c->transport = "serial";
+	c->transport = amb_transport_default();
 	c->baud = 1000000;
 	c->margin_us = -1;
 	c->return_delay_us = -1;
@@ -105,7 +128,7 @@ struct amb_bus *amb_bus_open(const struct amb_bus_config *c)
 
 	if (!p)
 		return NULL;
-	ops = amb_transport_find(c->transport ? c->transport : "serial");
+	ops = amb_transport_find(c->transport ? c->transport : amb_transport_default());
 	if (!ops)
 		return NULL;
 	if (amb_baud_check((long)c->baud) < 0)
@@ -122,6 +145,8 @@ struct amb_bus *amb_bus_open(const struct amb_bus_config *c)
 	b->fast_read = !c->no_fast_read && p->supports(AMB_INST_FAST_SYNC_READ);
 	/* Protocol 1.0 has no sync read (its servo here, the AX-12A, not even bulk read) */
 	b->per_servo_read = !p->supports(AMB_INST_SYNC_READ);
+	/* the in-process chain has no adapter to echo */
+	b->echo = !strcmp(ops->name, "sim") && c->echo == AMB_ECHO_AUTO ? AMB_ECHO_OFF : c->echo;
 	for (size_t i = 0; (m = amb_model_at(i)); i++)
 		if (!strcmp(m->protocol, p->name) &&
 		    model_return_delay_us(m) > b->return_delay_max_us)
@@ -261,6 +286,8 @@ const char *amb_bus_fault_name(enum amb_bus_fault_kind kind)
 		return "hwerr";
 	case AMB_FAULT_UNEXPECTED:
 		return "unexpected";
+	case AMB_FAULT_ECHO:
+		return "echo";
 	}
 	return "unknown";
 }
@@ -278,6 +305,11 @@ int amb_bus_stats(const struct amb_bus *b, int id, struct amb_bus_servo_stats *s
 void amb_bus_totals(const struct amb_bus *b, struct amb_bus_totals *t)
 {
 	*t = b->totals;
+}
+
+int amb_bus_echo(const struct amb_bus *b)
+{
+	return b->echo;
 }
 
 /* ---- status error bytes ---- */
@@ -324,6 +356,58 @@ static int note_status(struct amb_bus *b, int id, uint8_t error)
 
 /* ---- bytes ---- */
 
+static void consume(struct amb_bus *b, size_t used)
+{
+	if (used > b->rxn)
+		used = b->rxn;
+	memmove(b->rx, b->rx + used, b->rxn - used);
+	b->rxn -= used;
+}
+
+/*
+ * A half-duplex adapter that hears itself hands back every byte it sent
+ * before any servo can answer; on Protocol 1.0 and Feetech an echoed read
+ * would decode as a status. Read those len bytes back, match them byte for
+ * byte and drop them. A mismatch (two talkers at once, TX/RX wired wrong) or
+ * a short echo is an echo fault: the frame may not have gone out as sent.
+ * In auto mode the first frame decides: a full, exact echo turns it on,
+ * anything else off (the bytes stay for the reply decoder).
+ */
+static int drop_echo(struct amb_bus *b, size_t len)
+{
+	uint64_t deadline = b->ops->now_us(b->link) + amb_bus_timeout_us(b, len, 0, 0);
+	size_t same = 0;
+	while (b->rxn < len) {
+		uint64_t now = b->ops->now_us(b->link);
+		ssize_t r;
+		if (now >= deadline)
+			break;
+		r = b->ops->read(b->link, b->rx + b->rxn, len - b->rxn, (uint32_t)(deadline - now));
+		if (r < 0)
+			return -1;
+		b->rxn += (size_t)r;
+		b->totals.bytes_in += (uint64_t)r;
+	}
+	while (same < b->rxn && same < len && b->rx[same] == b->tx[same])
+		same++;
+	if (b->echo == AMB_ECHO_AUTO) {
+		b->echo = same == len ? AMB_ECHO_ON : AMB_ECHO_OFF;
+		if (b->echo == AMB_ECHO_OFF)
+			return 0;
+	}
+	if (same == len) {
+		b->totals.echo_bytes += len;
+		consume(b, len);
+		return 0;
+	}
+	b->totals.echo_faults++;
+	fault(b, -1, AMB_FAULT_ECHO, (uint32_t)same);
+	b->totals.garbage_bytes += b->rxn < len ? b->rxn : len;
+	consume(b, len);
+	errno = AMB_EECHO;
+	return -1;
+}
+
 static int send_frame(struct amb_bus *b, int len)
 {
 	ssize_t w;
@@ -339,15 +423,7 @@ static int send_frame(struct amb_bus *b, int len)
 		return -1;
 	b->totals.bytes_out += (uint64_t)len;
 	b->totals.frames_out++;
-	return 0;
-}
-
-static void consume(struct amb_bus *b, size_t used)
-{
-	if (used > b->rxn)
-		used = b->rxn;
-	memmove(b->rx, b->rx + used, b->rxn - used);
-	b->rxn -= used;
+	return b->echo == AMB_ECHO_OFF ? 0 : drop_echo(b, (size_t)len);
 }
 
 /*
@@ -429,8 +505,12 @@ static int transact(struct amb_bus *b, int id, int len, size_t nparams, unsigned
 		if (attempt)
 			st->retries++;
 		st->requests++;
-		if (send_frame(b, len))
-			return -1;
+		if (send_frame(b, len)) {
+			if (errno != AMB_EECHO)
+				return -1;
+			err = AMB_EECHO; /* a collision: try again */
+			continue;
+		}
 		deadline = b->ops->now_us(b->link) + amb_bus_timeout_us(b, expect, 1, rd);
 		if (recv_status(b, id, expect, deadline, &corrupt) == 0) {
 			if (b->pkt.nparams == nparams || refusal_bits(b, b->pkt.error)) {

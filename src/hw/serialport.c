@@ -42,6 +42,9 @@ static void serial_close(void *priv)
 	if (!s)
 		return;
 	if (s->port) {
+		int fd;
+		if (sp_get_port_handle(s->port, &fd) == SP_OK)
+			amb_tty_release(fd);
 		sp_close(s->port);
 		sp_free_port(s->port);
 	}
@@ -73,8 +76,18 @@ static void *serial_open(const char *port, uint32_t baud, void *arg, int flags)
 	}
 	if (rc == SP_OK)
 		rc = sp_open(s->port, SP_MODE_READ_WRITE);
-	if (rc == SP_OK)
+	if (rc == SP_OK) {
+		int fd;
+		if (sp_get_port_handle(s->port, &fd) == SP_OK && amb_tty_claim(fd) < 0) {
+			int e = errno;
+			sp_close(s->port);
+			sp_free_port(s->port);
+			free(s);
+			errno = e;
+			return NULL;
+		}
 		rc = sp_set_bits(s->port, 8);
+	}
 	if (rc == SP_OK)
 		rc = sp_set_parity(s->port, SP_PARITY_NONE);
 	if (rc == SP_OK)

@@ -16,4 +16,13 @@ uint64_t amb_mono_us(void);
 /* The now_us of a transport on the wall clock (pty, serial): amb_mono_us(). */
 uint64_t amb_transport_wall_us(void *priv);
 
+/*
+ * Claim fd for this process alone: flock (honoured by every ambler, root
+ * or not) and TIOCEXCL (refuses other openers but root).
+ * @return 0, or -1 with errno EBUSY when another process holds the port.
+ */
+int amb_tty_claim(int fd);
+/* Undo TIOCEXCL before closing: a pty's far end keeps the flag alive. */
+void amb_tty_release(int fd);
+
 #endif

@@ -9,6 +9,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <stdlib.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
 #include <sys/select.h>
 #include <termios.h>
 #include <time.h>
@@ -29,6 +31,23 @@ uint64_t amb_transport_wall_us(void *priv)
 {
 	(void)priv;
 	return amb_mono_us();
+}
+
+int amb_tty_claim(int fd)
+{
+	if (flock(fd, LOCK_EX | LOCK_NB) < 0) {
+		if (errno == EWOULDBLOCK)
+			errno = EBUSY;
+		return -1;
+	}
+	/* not every terminal driver knows it; the lock above is what counts */
+	(void)ioctl(fd, TIOCEXCL);
+	return 0;
+}
+
+void amb_tty_release(int fd)
+{
+	(void)ioctl(fd, TIOCNXCL);
 }
 
 static speed_t speed_of(uint32_t baud)
@@ -81,7 +100,7 @@ static void *tty_open(const char *port, uint32_t baud, void *arg, int flags)
 	if (!t)
 		return NULL;
 	t->fd = open(port, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-	if (t->fd < 0 || tty_set_baud(t, baud)) {
+	if (t->fd < 0 || amb_tty_claim(t->fd) || tty_set_baud(t, baud)) {
 		int e = errno;
 		if (t->fd >= 0)
 			close(t->fd);
@@ -98,6 +117,7 @@ static void tty_close(void *priv)
 	struct tty *t = priv;
 	if (!t)
 		return;
+	amb_tty_release(t->fd);
 	close(t->fd);
 	free(t);
 }

@@ -155,6 +155,14 @@ static int bus_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg
 		p->baud = baud;
 		return 0;
 	}
+	if (!strcmp(key, "echo")) {
+		char name[16];
+		if (get_string(r, "bus.echo", v, name, sizeof name) < 0)
+			return -1;
+		if (amb_bus_echo_from_name(name, &p->echo) < 0)
+			return fail(r, v, "bus.echo: '%s' is not auto, on or off", name);
+		return 0;
+	}
 	return 1;
 }
 
