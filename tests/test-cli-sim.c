@@ -231,7 +231,7 @@ static void test_usage(void **state)
 		assert_int_equal(tu_run(NULL, &err, "%s scan --port /dev/nonexistent --protocol dxl2%s",
 					AMBLER_TEST_BINARY, serial ? "" : " --transport pty"),
 				 4);
-		assert_non_null(strstr(err, "ambler scan: /dev/nonexistent: No such file or directory"));
+		assert_non_null(strstr(err, "ambler scan: /dev/nonexistent: no such port (serial ports here: "));
 		free(err);
 		/* a file that is no serial port says that, not 'Invalid argument' */
 		assert_int_equal(tu_run(NULL, &err, "%s scan --port /dev/null --protocol dxl2%s", AMBLER_TEST_BINARY,
