@@ -376,6 +376,42 @@ static void test_exclusive(void **state)
 	sim_stop(&s);
 }
 
+/* The margin of a USB adapter is its latency timer (sysfs) and a slice, not a fixed guess. */
+static void test_latency_margin(void **state)
+{
+	struct sim_proc s;
+	char dir[512], file[600], cmd[700], tmp[256];
+	(void)state;
+	if (!amb_transport_find("serial"))
+		skip(); /* termios keeps the fixed margin */
+	sim_start(&s, "--ids 1-3");
+	snprintf(tmp, sizeof tmp, "%s", tu_tmpdir());
+	snprintf(dir, sizeof dir, "%s/sys/class/tty/%s/device", tmp, s.path + 5);
+	snprintf(cmd, sizeof cmd, "mkdir -p %s", dir);
+	assert_int_equal(system(cmd), 0);
+	snprintf(file, sizeof file, "%s/latency_timer", dir);
+	snprintf(dir, sizeof dir, "%s/sys", tmp);
+	setenv("AMBLER_SYSFS_ROOT", dir, 1);
+	for (int k = 0; k < 2; k++) {
+		struct amb_bus_config c;
+		struct amb_bus *bus;
+		unsigned ms = k ? 1 : 16;
+		char text[8];
+		snprintf(text, sizeof text, "%u\n", ms);
+		tu_write_file(file, text);
+		amb_bus_config_init(&c);
+		c.protocol = "dxl2";
+		c.port = s.path;
+		bus = amb_bus_open(&c);
+		assert_non_null(bus);
+		/* 15 bytes at 1 Mbps, no return delay: 150 us plus latency plus 1 ms */
+		assert_int_equal(amb_bus_timeout_us(bus, 15, 1, 0), 150 + ms * 1000 + 1000);
+		amb_bus_close(bus);
+	}
+	unsetenv("AMBLER_SYSFS_ROOT");
+	sim_stop(&s);
+}
+
 /* The errors people hit, with their exit status. */
 static void test_port_errors(void **state)
 {
@@ -442,6 +478,7 @@ int main(void)
 	    cmocka_unit_test(test_echo_dropped),       cmocka_unit_test(test_echo_off_breaks_dxl1),
 	    cmocka_unit_test(test_echo_mismatch),      cmocka_unit_test(test_exclusive),
 	    cmocka_unit_test(test_port_errors),	       cmocka_unit_test(test_puppet_echo),
+	    cmocka_unit_test(test_latency_margin),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -77,6 +77,11 @@ struct amb_transport_ops {
 	int (*set_baud)(void *priv, uint32_t baud);
 	/** The link's clock in microseconds (the simulator's clock for "sim"). */
 	uint64_t (*now_us)(void *priv);
+	/**
+	 * Optional: this open link's timeout margin, where the link knows better
+	 * than margin_us (a USB adapter's latency timer, from sysfs).
+	 */
+	uint32_t (*link_margin_us)(void *priv);
 };
 
 /** @return the transport called name, or NULL with errno ENOENT. */

@@ -162,6 +162,8 @@ struct amb_bus *amb_bus_open(const struct amb_bus_config *c)
 	b->link = ops->open(c->port, c->baud, c->transport_arg, c->pace ? AMB_TRANSPORT_PACE : 0);
 	if (!b->link)
 		goto fail;
+	if (c->margin_us < 0 && ops->link_margin_us)
+		b->margin_us = ops->link_margin_us(b->link);
 	return b;
 fail:
 	e = errno;

@@ -8,12 +8,45 @@
 
 #include <errno.h>
 #include <libserialport.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
+
+/* What the margin allows beyond the adapter's latency: a scheduling slice. */
+#define SERIAL_SLACK_US 1000
 
 struct serial {
 	struct sp_port *port;
+	uint32_t baud;
+	uint32_t margin_us; /* the adapter's latency timer plus slack, or the default */
 };
+
+/*
+ * An FTDI adapter holds received bytes up to its latency timer (16 ms by
+ * default) before it sends them over USB: that, not a guess, is the margin.
+ * sysfs has it at class/tty/NAME/device/latency_timer; AMBLER_SYSFS_ROOT
+ * (tests only) stands in for /sys.
+ */
+static uint32_t latency_margin_us(const char *port)
+{
+	const char *root = getenv("AMBLER_SYSFS_ROOT");
+	const char *name = port;
+	char path[512];
+	FILE *f;
+	unsigned ms;
+	int n;
+	if (!strncmp(name, "/dev/", 5))
+		name += 5;
+	snprintf(path, sizeof path, "%s/class/tty/%s/device/latency_timer",
+		 root && *root ? root : "/sys", name);
+	f = fopen(path, "r");
+	if (!f)
+		return 0;
+	n = fscanf(f, "%u", &ms);
+	fclose(f);
+	return n == 1 && ms <= 255 ? ms * 1000u + SERIAL_SLACK_US : 0;
+}
 
 /* libserialport fails with its own codes; SP_ERR_FAIL leaves errno set by the OS. */
 static int fail(enum sp_return rc)
@@ -33,7 +66,10 @@ static int serial_set_baud(void *priv, uint32_t baud)
 {
 	struct serial *s = priv;
 	enum sp_return rc = sp_set_baudrate(s->port, (int)baud);
-	return rc == SP_OK ? 0 : fail(rc);
+	if (rc != SP_OK)
+		return fail(rc);
+	s->baud = baud;
+	return 0;
 }
 
 static void serial_close(void *priv)
@@ -109,22 +145,54 @@ static void *serial_open(const char *port, uint32_t baud, void *arg, int flags)
 		return NULL;
 	}
 	sp_flush(s->port, SP_BUF_BOTH);
+	s->baud = baud;
+	s->margin_us = latency_margin_us(port);
+	if (!s->margin_us)
+		s->margin_us = amb_transport_serial.margin_us;
 	return s;
 }
 
+/*
+ * A write's budget is its bytes on the wire plus the link's margin; one that
+ * cannot go out by then (a stuck adapter) fails with ETIMEDOUT instead of
+ * stalling the control loop.
+ */
 static ssize_t serial_write(void *priv, const uint8_t *buf, size_t n)
 {
 	struct serial *s = priv;
-	enum sp_return rc = sp_blocking_write(s->port, buf, n, 1000);
+	uint64_t budget = (uint64_t)n * 10u * 1000000u / (s->baud ? s->baud : 1) + s->margin_us;
+	uint64_t deadline = amb_mono_us() + budget;
+	unsigned ms = (unsigned)(budget / 1000 + 1);
+	enum sp_return rc = sp_blocking_write(s->port, buf, n, ms);
 	if (rc < 0)
 		return fail(rc);
 	if ((size_t)rc != n) {
-		errno = EIO;
+		errno = ETIMEDOUT;
 		return -1;
 	}
-	/* half duplex: the adapter must have sent it before the servo can answer */
-	rc = sp_drain(s->port);
-	return rc == SP_OK ? (ssize_t)n : fail(rc);
+	/*
+	 * Half duplex: the adapter must have sent it before the servo can
+	 * answer. Wait for the output queue to empty, but only until the
+	 * deadline (tcdrain has none).
+	 */
+	for (;;) {
+		rc = sp_output_waiting(s->port);
+		if (rc < 0)
+			return fail(rc);
+		if (rc == 0)
+			return (ssize_t)n;
+		if (amb_mono_us() >= deadline) {
+			errno = ETIMEDOUT;
+			return -1;
+		}
+		usleep(50);
+	}
+}
+
+static uint32_t serial_link_margin_us(void *priv)
+{
+	const struct serial *s = priv;
+	return s->margin_us;
 }
 
 static ssize_t serial_read(void *priv, uint8_t *buf, size_t n, uint32_t timeout_us)
@@ -159,4 +227,5 @@ const struct amb_transport_ops amb_transport_serial = {
     .flush = serial_flush,
     .set_baud = serial_set_baud,
     .now_us = amb_transport_wall_us,
+    .link_margin_us = serial_link_margin_us,
 };

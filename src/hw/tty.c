@@ -18,6 +18,7 @@
 
 struct tty {
 	int fd;
+	uint32_t baud;
 };
 
 uint64_t amb_mono_us(void)
@@ -84,7 +85,10 @@ static int tty_set_baud(void *priv, uint32_t baud)
 		cfsetispeed(&tio, sp);
 		cfsetospeed(&tio, sp);
 	}
-	return tcsetattr(t->fd, TCSANOW, &tio);
+	if (tcsetattr(t->fd, TCSANOW, &tio))
+		return -1;
+	t->baud = baud;
+	return 0;
 }
 
 static void *tty_open(const char *port, uint32_t baud, void *arg, int flags)
@@ -145,7 +149,9 @@ static ssize_t tty_write(void *priv, const uint8_t *buf, size_t n)
 {
 	struct tty *t = priv;
 	size_t done = 0;
-	uint64_t deadline = amb_mono_us() + 1000000u;
+	/* the bytes' wire time plus the margin: a write that cannot go out by then is a fault */
+	uint64_t deadline = amb_mono_us() + (uint64_t)n * 10u * 1000000u / (t->baud ? t->baud : 1) +
+			    amb_transport_pty.margin_us;
 	while (done < n) {
 		ssize_t w = write(t->fd, buf + done, n - done);
 		if (w > 0) {
@@ -155,7 +161,7 @@ static ssize_t tty_write(void *priv, const uint8_t *buf, size_t n)
 		if (w < 0 && errno != EAGAIN && errno != EINTR)
 			return -1;
 		if (wait_fd(t->fd, 1, deadline) <= 0) {
-			errno = EIO;
+			errno = ETIMEDOUT;
 			return -1;
 		}
 	}
