@@ -29,11 +29,16 @@ keys and repeated keys are errors.
 
 *bus.port*
 	sim for the in-process simulated chain, or a device path
-	(/dev/ttyUSB0; a /dev/pts/N of *ambler sim* uses the pseudo-terminal
-	transport). Default sim.
+	(/dev/ttyUSB0, or the /dev/pts/N of *ambler sim*; every path opens with
+	the same transport). Default sim.
 
 *bus.baud*
 	Bits per second, 1200..20000000 (default 1000000).
+
+*bus.echo*
+	auto, on or off: whether the adapter echoes what it sends (half-duplex
+	adapters without echo cancelling). auto (default) finds out from the
+	first ping.
 
 *rate\_hz*
 	Control rate, 1..2000 (default 100).

@@ -438,11 +438,17 @@ a serial device or the pseudo-terminal of *ambler sim*.
 	Ids to try, within the protocol's (default: all of them).
 
 *--transport* _T_
-	pty or serial (default: pty for /dev/pts/\*, else serial when built with
-	libserialport).
+	pty (termios) or serial (libserialport); default serial when built with
+	libserialport, else pty, for every path, pseudo-terminals included.
 
 *--margin-us* _US_
-	Added to every reply timeout (default: the transport's).
+	Added to every reply timeout (default: the transport's; for serial, the
+	adapter's latency timer plus 1 ms where sysfs has it).
+
+*--echo* _E_
+	auto, on or off: whether the adapter echoes what it sends. auto
+	(default) finds out from the first ping; the echo is matched byte for
+	byte and dropped.
 
 ## ambler bench
 
