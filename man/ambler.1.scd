@@ -445,6 +445,10 @@ a serial device or the pseudo-terminal of *ambler sim*.
 	Added to every reply timeout (default: the transport's; for serial, the
 	adapter's latency timer plus 1 ms where sysfs has it).
 
+*--all-bauds*
+	Try every standard rate of the protocol (its factory rate first), not
+	just --baud; each servo found is listed with the rate it answered at.
+
 *--echo* _E_
 	auto, on or off: whether the adapter echoes what it sends. auto
 	(default) finds out from the first ping; the echo is matched byte for

@@ -441,6 +441,44 @@ static void test_port_errors(void **state)
 	free(err);
 }
 
+/* Nothing answers: scan and run point to scan --all-bauds, which tries the standard rates. */
+static void test_nothing_answers(void **state)
+{
+	struct sim_proc s;
+	char *out = NULL, *err = NULL, puppet[512], want[512];
+	(void)state;
+	sim_start(&s, "--protocol sts --model sts3215 --ids 30");
+	assert_int_equal(tu_run(NULL, &err, "%s scan --port %s --protocol sts --ids 1-2",
+				AMBLER_TEST_BINARY, s.path),
+			 1);
+	snprintf(want, sizeof want, "try 'ambler scan --port %s --protocol sts --all-bauds'", s.path);
+	if (!strstr(err, want))
+		fail_msg("no \"%s\" in: %s", want, err);
+	free(err);
+	assert_int_equal(tu_run(NULL, &err, "%s scan --port %s --protocol sts --ids 1-2 --all-bauds",
+				AMBLER_TEST_BINARY, s.path),
+			 1);
+	assert_non_null(strstr(err, "(sts, any standard rate, ids 1-2)"));
+	free(err);
+	/* every standard rate is tried, each line says at which rate a servo answered */
+	assert_int_equal(tu_run(&out, NULL, "%s scan --port %s --protocol sts --ids 29-30 --all-bauds --margin-us 200000",
+				AMBLER_TEST_BINARY, s.path),
+			 0);
+	assert_non_null(strstr(out, "baud\tid\tmodel\tname\n1000000\t30\t"));
+	assert_non_null(strstr(out, "\n38400\t30\t"));
+	free(out);
+	snprintf(puppet, sizeof puppet, "%s/config/pony.yaml", AMBLER_TEST_SOURCE_DIR);
+	assert_int_equal(tu_run(NULL, &err, "%s run %s --bus %s --duration 1", AMBLER_TEST_BINARY,
+				puppet, s.path),
+			 4);
+	snprintf(want, sizeof want, "nothing answers on %s at 1000000 bps: try 'ambler scan --port %s --protocol sts --all-bauds'",
+		 s.path, s.path);
+	if (!strstr(err, want))
+		fail_msg("no \"%s\" in: %s", want, err);
+	free(err);
+	sim_stop(&s);
+}
+
 /* bus.echo in a puppet file. */
 static void test_puppet_echo(void **state)
 {
@@ -478,7 +516,7 @@ int main(void)
 	    cmocka_unit_test(test_echo_dropped),       cmocka_unit_test(test_echo_off_breaks_dxl1),
 	    cmocka_unit_test(test_echo_mismatch),      cmocka_unit_test(test_exclusive),
 	    cmocka_unit_test(test_port_errors),	       cmocka_unit_test(test_puppet_echo),
-	    cmocka_unit_test(test_latency_margin),
+	    cmocka_unit_test(test_latency_margin),     cmocka_unit_test(test_nothing_answers),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -596,7 +596,14 @@ int cmd_run(int argc, char **argv)
 		goto out;
 	rc = CLI_EXIT_IO;
 	if (amb_loop_begin(r.loop, &d) < 0) {
+		int e = errno;
+		const struct amb_puppet *p = &r.rs.puppet;
+		const char *port = ro.bus ? ro.bus : p->port;
 		cli_diag(&d);
+		if (e == AMB_ETIMEOUT && strcmp(port, "sim"))
+			cli_error("nothing answers on %s at %ld bps: try 'ambler scan --port %s "
+				  "--protocol %s --all-bauds'",
+				  port, p->baud, port, p->protocol);
 		goto out;
 	}
 	if (!r.quiet)
