@@ -28,6 +28,10 @@ foreach(src IN LISTS AMBLER_TESTS)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 600)
 endforeach()
+# Parsers on megabytes of adversarial text: linear ones take seconds (a
+# minute in the sanitizer build on a loaded machine), a quadratic one many
+# minutes to days, so the timeout is the test.
+set_tests_properties(test-linear PROPERTIES TIMEOUT 300)
 
 # Fuzz targets: fuzz/fuzz-<parser>.c define LLVMFuzzerTestOneInput. Under
 # ctest each runs through a driver that replays its corpus and then mutates
@@ -56,10 +60,16 @@ foreach(src IN LISTS AMBLER_FUZZERS)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   else()
     add_executable(${name} ${src} fuzz/driver.c)
-    add_test(NAME ${name} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name} ${AMBLER_FUZZ_RUNS})
+    set(runs ${AMBLER_FUZZ_RUNS})
+    if(name STREQUAL "fuzz-run")
+      # every input that loads sets up a whole run (chain, loop, recorder thread, files)
+      math(EXPR runs "${AMBLER_FUZZ_RUNS} / 4")
+    endif()
+    add_test(NAME ${name} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name} ${runs})
   endif()
   target_link_libraries(${name} PRIVATE ambler_hw ambler_core)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE AMBLER_FUZZ_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 endforeach()
 
 # Tests that prove a path allocates nothing count the heap calls.
