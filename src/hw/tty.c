@@ -9,6 +9,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <stdlib.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
 #include <sys/select.h>
 #include <termios.h>
 #include <time.h>
@@ -16,6 +18,7 @@
 
 struct tty {
 	int fd;
+	uint32_t baud;
 };
 
 uint64_t amb_mono_us(void)
@@ -29,6 +32,23 @@ uint64_t amb_transport_wall_us(void *priv)
 {
 	(void)priv;
 	return amb_mono_us();
+}
+
+int amb_tty_claim(int fd)
+{
+	if (flock(fd, LOCK_EX | LOCK_NB) < 0) {
+		if (errno == EWOULDBLOCK)
+			errno = EBUSY;
+		return -1;
+	}
+	/* not every terminal driver knows it; the lock above is what counts */
+	(void)ioctl(fd, TIOCEXCL);
+	return 0;
+}
+
+void amb_tty_release(int fd)
+{
+	(void)ioctl(fd, TIOCNXCL);
 }
 
 static speed_t speed_of(uint32_t baud)
@@ -65,7 +85,10 @@ static int tty_set_baud(void *priv, uint32_t baud)
 		cfsetispeed(&tio, sp);
 		cfsetospeed(&tio, sp);
 	}
-	return tcsetattr(t->fd, TCSANOW, &tio);
+	if (tcsetattr(t->fd, TCSANOW, &tio))
+		return -1;
+	t->baud = baud;
+	return 0;
 }
 
 static void *tty_open(const char *port, uint32_t baud, void *arg, int flags)
@@ -81,7 +104,7 @@ static void *tty_open(const char *port, uint32_t baud, void *arg, int flags)
 	if (!t)
 		return NULL;
 	t->fd = open(port, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-	if (t->fd < 0 || tty_set_baud(t, baud)) {
+	if (t->fd < 0 || amb_tty_claim(t->fd) || tty_set_baud(t, baud)) {
 		int e = errno;
 		if (t->fd >= 0)
 			close(t->fd);
@@ -98,6 +121,7 @@ static void tty_close(void *priv)
 	struct tty *t = priv;
 	if (!t)
 		return;
+	amb_tty_release(t->fd);
 	close(t->fd);
 	free(t);
 }
@@ -125,7 +149,9 @@ static ssize_t tty_write(void *priv, const uint8_t *buf, size_t n)
 {
 	struct tty *t = priv;
 	size_t done = 0;
-	uint64_t deadline = amb_mono_us() + 1000000u;
+	/* the bytes' wire time plus the margin: a write that cannot go out by then is a fault */
+	uint64_t deadline = amb_mono_us() + (uint64_t)n * 10u * 1000000u / (t->baud ? t->baud : 1) +
+			    amb_transport_pty.margin_us;
 	while (done < n) {
 		ssize_t w = write(t->fd, buf + done, n - done);
 		if (w > 0) {
@@ -135,7 +161,7 @@ static ssize_t tty_write(void *priv, const uint8_t *buf, size_t n)
 		if (w < 0 && errno != EAGAIN && errno != EINTR)
 			return -1;
 		if (wait_fd(t->fd, 1, deadline) <= 0) {
-			errno = EIO;
+			errno = ETIMEDOUT;
 			return -1;
 		}
 	}
