@@ -33,7 +33,8 @@ endforeach()
 # minutes to days, so the timeout is the test.
 set_tests_properties(test-linear PROPERTIES TIMEOUT 300)
 
-# Fuzz targets: fuzz/fuzz-<parser>.c define LLVMFuzzerTestOneInput. Under
+# Fuzz targets: fuzz/fuzz-<parser>.c define LLVMFuzzerTestOneInput (fuzz/fixture.c
+# holds what several share). Under
 # ctest each runs through a driver that replays its corpus and then mutates
 # random inputs; with clang, -DAMBLER_LIBFUZZER=ON builds libFuzzer binaries.
 option(AMBLER_LIBFUZZER "Build fuzz targets with libFuzzer (clang)" OFF)
@@ -55,11 +56,11 @@ file(GLOB AMBLER_FUZZERS CONFIGURE_DEPENDS fuzz/fuzz-*.c)
 foreach(src IN LISTS AMBLER_FUZZERS)
   get_filename_component(name ${src} NAME_WE)
   if(AMBLER_LIBFUZZER)
-    add_executable(${name} ${src})
+    add_executable(${name} ${src} fuzz/fixture.c)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   else()
-    add_executable(${name} ${src} fuzz/driver.c)
+    add_executable(${name} ${src} fuzz/driver.c fuzz/fixture.c)
     set(runs ${AMBLER_FUZZ_RUNS})
     if(name STREQUAL "fuzz-run")
       # every input that loads sets up a whole run (chain, loop, recorder thread, files)

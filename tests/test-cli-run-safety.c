@@ -24,8 +24,7 @@ static char dir[256], puppet[512];
 static int setup(void **state)
 {
 	(void)state;
-	snprintf(dir, sizeof dir, "%s", tu_tmpdir());
-	snprintf(puppet, sizeof puppet, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
+	tu_dir_and_horse(dir, sizeof dir, puppet, sizeof puppet);
 	return 0;
 }
 

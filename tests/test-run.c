@@ -24,8 +24,7 @@ static int setup(void **state)
 	struct stat st;
 	const char *env = getenv("AMBLER_DATA_DIR");
 	(void)state;
-	snprintf(dir, sizeof dir, "%s", tu_tmpdir());
-	snprintf(puppet, sizeof puppet, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
+	tu_dir_and_horse(dir, sizeof dir, puppet, sizeof puppet);
 	snprintf(show, sizeof show, "%s/config/horse.show", AMBLER_TEST_SOURCE_DIR);
 	snprintf(path, sizeof path, "%s/motions",
 		 env && *env ? env : AMBLER_TEST_SOURCE_DIR "/data");

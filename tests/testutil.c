@@ -87,6 +87,12 @@ int tu_run(char **out, char **err, const char *fmt, ...)
 	return WEXITSTATUS(st);
 }
 
+void tu_dir_and_horse(char *dir, size_t dir_size, char *puppet, size_t puppet_size)
+{
+	snprintf(dir, dir_size, "%s", tu_tmpdir());
+	snprintf(puppet, puppet_size, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
+}
+
 const char *tu_data(const char *item)
 {
 	static char path[512];

@@ -21,6 +21,9 @@ void tu_write_file(const char *path, const char *text);
  * stderr is captured into *err when err is not NULL.
  */
 int tu_run(char **out, char **err, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* A fresh temporary directory into dir and the source tree's config/horse.yaml
+ * into puppet: what the command-line tests start from. */
+void tu_dir_and_horse(char *dir, size_t dir_size, char *puppet, size_t puppet_size);
 /* Path of the shipped data directory in the source tree, e.g. tu_data("motions"). */
 const char *tu_data(const char *item);
 

@@ -4,46 +4,16 @@
  * must either be rejected or judged by the checker, never crash it.
  */
 #include "ambler/check.h"
+#include "fixture.h"
 
 #include <stdint.h>
 #include <string.h>
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-static int range(const char *model, double *lo, double *hi, void *ctx)
+static void letter_label(char *s, int i)
 {
-	(void)model;
-	(void)ctx;
-	*lo = 0;
-	*hi = 4095;
-	return 0;
-}
-
-static void make_puppet(struct amb_puppet *p)
-{
-	memset(p, 0, sizeof *p);
-	p->rate_hz = 100;
-	p->read_every = 1;
-	p->n_servos = 2;
-	for (int i = 0; i < 2; i++) {
-		struct amb_puppet_servo *s = &p->servo[i];
-		s->id = i + 1;
-		strcpy(s->model, "xl430");
-		strcpy(s->label, i ? "b" : "a");
-		s->n_terms = 1;
-		s->term[0].joint = i;
-		s->term[0].weight = 1;
-		s->calib.n = 2;
-		s->calib.pt[0].angle_deg = -90;
-		s->calib.pt[0].ticks = 1024;
-		s->calib.pt[1].angle_deg = 90;
-		s->calib.pt[1].ticks = 3072;
-		s->min_deg = -60;
-		s->max_deg = 60;
-		s->max_velocity_dps = 300;
-		s->max_accel_dps2 = 5000;
-	}
-	amb_puppet_finish(p, range, NULL, NULL);
+	strcpy(s, i ? "b" : "a");
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -53,12 +23,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	struct amb_recording rec;
 	struct amb_check_opts o;
 	struct amb_diag d;
-	const char *text = (const char *)data, *nul = memchr(data, 0, size);
-	size_t len = nul ? (size_t)(nul - text) : size;
 	if (!p.n_servos)
-		make_puppet(&p);
-	if (amb_recording_parse(&rec, text, len, "rec", nul ? nul + 1 : NULL,
-				nul ? size - len - 1 : 0, "events", &d) < 0)
+		fuzz_make_puppet(&p, 2, letter_label);
+	if (fuzz_parse_recording(&rec, data, size, &d) < 0)
 		return 0;
 	amb_check_defaults(&o);
 	amb_check_run(&p, &rec, &rec, &o, &r, &d);
