@@ -206,11 +206,5 @@ int main(void)
 	    cmocka_unit_test(adds_tables_where_the_servo_had_none),
 	    cmocka_unit_test(refuses_what_does_not_check),
 	};
-#if !AMBLER_HAVE_YAML
-	(void)tests;
-	(void)setup;
-	puts("built without libyaml: nothing to test");
-	return 0;
-#endif
-	return cmocka_run_group_tests(tests, setup, NULL);
+	return tu_run_yaml_tests(tests, setup, NULL);
 }

@@ -150,6 +150,14 @@ struct limits_watch {
 	long n;
 };
 
+/* Watch n servos whose goals start at pos. */
+static void watch_from(struct limits_watch *w, const int32_t *pos, int n)
+{
+	memset(w, 0, sizeof *w);
+	for (int i = 0; i < n; i++)
+		w->prev[i] = pos[i];
+}
+
 static void watch(struct limits_watch *w, const struct amb_puppet *p, const int32_t *goal,
 		  double dt)
 {
@@ -196,9 +204,7 @@ static void soft_start_show_and_soft_stop(void **state)
 	assert_int_equal(r.f.torque, 1);
 	/* goals were set to the present positions before torque on */
 	assert_memory_equal(r.f.last_goal, start, sizeof start[0] * (size_t)r.f.n);
-	memset(&w, 0, sizeof w);
-	for (int i = 0; i < r.f.n; i++)
-		w.prev[i] = start[i];
+	watch_from(&w, start, r.f.n);
 	do {
 		state_now = amb_loop_cycle(r.loop, cycles * 0.01);
 		amb_loop_status(r.loop, &st);
@@ -267,9 +273,7 @@ static void stop_during_soft_start(void **state)
 	(void)state;
 	rig_up(&r, AMB_FAULT_HOLD, 0);
 	assert_int_equal(amb_loop_begin(r.loop, &d), 0);
-	memset(&w, 0, sizeof w);
-	for (int i = 0; i < r.f.n; i++)
-		w.prev[i] = r.f.pos[i];
+	watch_from(&w, r.f.pos, r.f.n);
 	while (amb_loop_cycle(r.loop, c * 0.01) != AMB_LOOP_DONE && c < 3000) {
 		amb_loop_status(r.loop, &st);
 		watch(&w, &r.p, st.goal, 0.01);
@@ -466,9 +470,7 @@ static void fault_rest_policy(void **state)
 	r.f.alarm_from[7] = 200;
 	r.f.silent_from[9] = 260;
 	assert_int_equal(amb_loop_begin(r.loop, &d), 0);
-	memset(&w, 0, sizeof w);
-	for (int i = 0; i < r.f.n; i++)
-		w.prev[i] = r.f.pos[i];
+	watch_from(&w, r.f.pos, r.f.n);
 	/* every goal keeps the limits, the faulted servos' too: they brake, not stop dead */
 	while (amb_loop_cycle(r.loop, c * 0.01) != AMB_LOOP_DONE && c < 3000) {
 		amb_loop_status(r.loop, &st);
@@ -738,12 +740,5 @@ int main(void)
 	    cmocka_unit_test(plans_only_finite_short_moves),
 	    cmocka_unit_test(fixed_rate_run),
 	};
-#if !AMBLER_HAVE_YAML
-	(void)tests;
-	(void)setup;
-	(void)teardown;
-	puts("built without libyaml: nothing to test");
-	return 0;
-#endif
-	return cmocka_run_group_tests(tests, setup, teardown);
+	return tu_run_yaml_tests(tests, setup, teardown);
 }

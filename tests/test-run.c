@@ -383,11 +383,5 @@ int main(void)
 	    cmocka_unit_test(killed_run_leaves_a_valid_recording),
 	    cmocka_unit_test(command_line),
 	};
-#if !AMBLER_HAVE_YAML
-	(void)tests;
-	(void)setup;
-	puts("built without libyaml: nothing to test");
-	return 0;
-#endif
-	return cmocka_run_group_tests(tests, setup, NULL);
+	return tu_run_yaml_tests(tests, setup, NULL);
 }

@@ -2,6 +2,7 @@
 #include "testutil.h"
 
 #include "ambler/motion.h"
+#include "ambler/options.h"
 
 #include <errno.h>
 #include <signal.h>
@@ -98,6 +99,18 @@ const char *tu_data(const char *item)
 	static char path[512];
 	snprintf(path, sizeof path, "%s/data/%s", AMBLER_TEST_SOURCE_DIR, item);
 	return path;
+}
+
+int tu_run_yaml_group(const char *name, const struct CMUnitTest *tests, size_t n,
+		      CMFixtureFunction setup, CMFixtureFunction teardown)
+{
+#if !AMBLER_HAVE_YAML
+	(void)name, (void)tests, (void)n, (void)setup, (void)teardown;
+	puts("built without libyaml: nothing to test");
+	return 0;
+#else
+	return _cmocka_run_group_tests(name, tests, n, setup, teardown);
+#endif
 }
 
 void tu_make_example(struct amb_example *ex, int gait, const char *axis, const char *label, int high)

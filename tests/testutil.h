@@ -27,6 +27,15 @@ void tu_dir_and_horse(char *dir, size_t dir_size, char *puppet, size_t puppet_si
 /* Path of the shipped data directory in the source tree, e.g. tu_data("motions"). */
 const char *tu_data(const char *item);
 
+/*
+ * cmocka_run_group_tests for a program whose tests all read puppet files: in
+ * a build without libyaml it says so and passes instead.
+ */
+#define tu_run_yaml_tests(tests, setup, teardown)                                          \
+	tu_run_yaml_group(#tests, tests, sizeof(tests) / sizeof((tests)[0]), setup, teardown)
+int tu_run_yaml_group(const char *name, const struct CMUnitTest *tests, size_t n,
+		      CMFixtureFunction setup, CMFixtureFunction teardown);
+
 /* Heap calls so far, in a test linked with tests/heapcount.c. */
 extern long tu_heap_calls;
 
