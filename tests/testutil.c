@@ -3,6 +3,7 @@
 
 #include "ambler/motion.h"
 #include "ambler/options.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <signal.h>
@@ -25,32 +26,7 @@ const char *tu_tmpdir(void)
 
 char *tu_read_file(const char *path, size_t *len)
 {
-	FILE *f = fopen(path, "rb");
-	char *buf = NULL;
-	size_t n = 0, cap = 0;
-	if (!f)
-		return NULL;
-	for (;;) {
-		if (n + 4096 + 1 > cap) {
-			cap = (cap + 4096) * 2;
-			char *nb = realloc(buf, cap);
-			if (!nb) {
-				free(buf);
-				fclose(f);
-				return NULL;
-			}
-			buf = nb;
-		}
-		size_t r = fread(buf + n, 1, 4096, f);
-		n += r;
-		if (r < 4096)
-			break;
-	}
-	fclose(f);
-	buf[n] = '\0';
-	if (len)
-		*len = n;
-	return buf;
+	return amb_read_file(path, len); /* the library's reader: one way to read a file */
 }
 
 void tu_write_file(const char *path, const char *text)

@@ -142,6 +142,13 @@ static int get_pair(struct reader *r, const char *key, yaml_node_t *n, double *a
 	return 0;
 }
 
+/* Append name to the comma-separated list (of the names a key may take). */
+static void list_add(char *list, size_t size, const char *name)
+{
+	size_t n = strlen(list);
+	snprintf(list + n, size - n, "%s%s", n ? ", " : "", name);
+}
+
 static int bus_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg)
 {
 	struct amb_puppet *p = r->p;
@@ -155,8 +162,7 @@ static int bus_pair(struct reader *r, const char *key, yaml_node_t *v, void *arg
 		if (amb_proto_find(p->protocol))
 			return 0;
 		for (size_t i = 0; amb_proto_at(i); i++)
-			snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? ", " : "",
-				 amb_proto_at(i)->name);
+			list_add(list, sizeof list, amb_proto_at(i)->name);
 		return fail(r, v, "bus.protocol: '%s' is not one of %s", p->protocol, list);
 	}
 	if (!strcmp(key, "port"))
@@ -220,8 +226,7 @@ static int servo_pair(struct reader *r, const char *key, yaml_node_t *v, void *a
 		if (amb_model_find(s->model))
 			return 0;
 		for (size_t i = 0; amb_model_at(i); i++)
-			snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? ", " : "",
-				 amb_model_at(i)->key);
+			list_add(list, sizeof list, amb_model_at(i)->key);
 		return fail(r, v, "model: '%s' is not one of %s", s->model, list);
 	}
 	if (!strcmp(key, "name")) {
