@@ -382,11 +382,14 @@ static int judge_real(const struct amb_recording *rec, const struct amb_recordin
 	return rc;
 }
 
-/* Judged against no reference, rec fails the check kind and only that. */
-static void fails_only(const struct amb_recording *rec, int kind)
+/* Judged against no reference, rec fails the check kind and only that, with
+ * note (unless NULL) in what the check says. */
+static void fails_only(const struct amb_recording *rec, int kind, const char *note)
 {
 	assert_int_equal(judge_real(rec, NULL, &r), 1);
 	expect_only(&r, kind);
+	if (note && !strstr(r.note[kind], note))
+		fail_msg("check %s says '%s', not '%s'", amb_check_name(kind), r.note[kind], note);
 }
 
 static int col_of(const struct amb_recording *rec, const char *label)
@@ -489,8 +492,7 @@ static void real_range_fails(void **state)
 		if (rec.events[e].kind == AMB_EV_START_POSITION &&
 		    rec.events[e].servo_id == r.servo[i].id)
 			rec.events[e].value += by;
-	fails_only(&rec, AMB_CHECK_RANGE);
-	assert_non_null(strstr(r.note[AMB_CHECK_RANGE], "lf.elbow"));
+	fails_only(&rec, AMB_CHECK_RANGE, "lf.elbow");
 	amb_recording_release(&rec);
 }
 
@@ -525,8 +527,7 @@ static void real_velocity_fails(void **state)
 		if (k + 1 < rec.n_rows)
 			PRESENT(&rec, k + 1, c) += round(off);
 	}
-	fails_only(&rec, AMB_CHECK_VELOCITY);
-	assert_non_null(strstr(r.note[AMB_CHECK_VELOCITY], "lf.elbow"));
+	fails_only(&rec, AMB_CHECK_VELOCITY, "lf.elbow");
 	assert_true(r.servo[i].max_step > r.servo[i].step_limit);
 	amb_recording_release(&rec);
 }
@@ -551,7 +552,7 @@ static void real_acceleration_fails(void **state)
 		if (k + 1 < rec.n_rows)
 			PRESENT(&rec, k + 1, c) += K;
 	}
-	fails_only(&rec, AMB_CHECK_ACCEL);
+	fails_only(&rec, AMB_CHECK_ACCEL, NULL);
 	for (i = 0; strcmp(r.servo[i].label, "lf.carpus"); i++)
 		;
 	assert_true(fabs(r.servo[i].first_violation_t - rec.t_s[turn]) < 0.015);
@@ -570,8 +571,7 @@ static void real_tracking_fails(void **state)
 	k0 = row_at(&rec, 3.0);
 	for (long k = k0; k < k0 + 50; k++) /* the servo stuck, still answering */
 		PRESENT(&rec, k, c) = PRESENT(&rec, k0, c);
-	fails_only(&rec, AMB_CHECK_TRACKING);
-	assert_non_null(strstr(r.note[AMB_CHECK_TRACKING], "rf.elbow lags"));
+	fails_only(&rec, AMB_CHECK_TRACKING, "rf.elbow lags");
 	amb_recording_release(&rec);
 }
 
@@ -593,7 +593,7 @@ static void real_stall_fails_timing(void **state)
 		rec.t_s[k] += 0.1;
 	/* what the loop records when it skips the cycles it missed */
 	add_event(&rec, rec.t_s[k0], -1, AMB_EV_OVERRUN, 10);
-	fails_only(&rec, AMB_CHECK_TIMING);
+	fails_only(&rec, AMB_CHECK_TIMING, NULL);
 	assert_int_equal(r.stalls, 1);
 	assert_true(fabs(r.longest_gap_s - 0.11) < 1e-6);
 	assert_true(fabs(r.longest_gap_at_s - rec.t_s[k0 - 1]) < 1e-9);
@@ -605,7 +605,7 @@ static void real_stall_fails_timing(void **state)
 	add_event(&rec, 0, -1, AMB_EV_REAL_TIME, 0.01);
 	for (long k = 1; k < rec.n_rows; k += 4)
 		rec.t_s[k] += 0.004;
-	fails_only(&rec, AMB_CHECK_TIMING);
+	fails_only(&rec, AMB_CHECK_TIMING, NULL);
 	assert_int_equal(r.stalls, 0);
 	assert_non_null(strstr(r.note[AMB_CHECK_TIMING], "period error p99 4.000 ms exceeds"));
 	amb_recording_release(&rec);
@@ -614,8 +614,7 @@ static void real_stall_fails_timing(void **state)
 	add_event(&rec, 0, -1, AMB_EV_REAL_TIME, 0.01);
 	for (long k = 1; k < rec.n_rows; k++)
 		rec.t_s[k] *= 1.005;
-	fails_only(&rec, AMB_CHECK_TIMING);
-	assert_non_null(strstr(r.note[AMB_CHECK_TIMING], "drifted"));
+	fails_only(&rec, AMB_CHECK_TIMING, "drifted");
 	amb_recording_release(&rec);
 }
 
@@ -643,16 +642,14 @@ static void real_soft_start_jump_fails(void **state)
 		}
 		assert_true(fabs(GOAL(&rec, end, c) - to) < 1);
 	}
-	fails_only(&rec, AMB_CHECK_SOFT_START);
-	assert_non_null(strstr(r.note[AMB_CHECK_SOFT_START], "in the soft start from"));
+	fails_only(&rec, AMB_CHECK_SOFT_START, "in the soft start from");
 	amb_recording_release(&rec);
 	/* and the first goals away from where the servos were read before torque on */
 	load(&rec, plain_csv);
 	for (int e = 0; e < rec.n_events; e++)
 		if (rec.events[e].kind == AMB_EV_START_POSITION && rec.events[e].servo_id == 7)
 			rec.events[e].value -= 100;
-	fails_only(&rec, AMB_CHECK_SOFT_START);
-	assert_non_null(strstr(r.note[AMB_CHECK_SOFT_START], "lh.hock steps 100 ticks at 0.000 s"));
+	fails_only(&rec, AMB_CHECK_SOFT_START, "lh.hock steps 100 ticks at 0.000 s");
 	amb_recording_release(&rec);
 }
 
@@ -666,7 +663,7 @@ static void real_silent_servo_fails_faults(void **state)
 	c = col_of(&rec, "lh.hip");
 	for (long k = row_at(&rec, 3.0); k < rec.n_rows; k++)
 		PRESENT(&rec, k, c) = NAN; /* no reply, and no fault recorded */
-	fails_only(&rec, AMB_CHECK_FAULTS);
+	fails_only(&rec, AMB_CHECK_FAULTS, NULL);
 	assert_int_equal(r.silent_servos, 1);
 	assert_non_null(strstr(r.note[AMB_CHECK_FAULTS],
 			       "lh.hip gave no reply to 3 reads in a row from 3.000 s, and the "
@@ -681,15 +678,13 @@ static void real_fault_braking_is_no_jump(void **state)
 	(void)state;
 	need_real();
 	load(&rec, brake_csv);
-	fails_only(&rec, AMB_CHECK_FAULTS);
-	assert_non_null(strstr(r.note[AMB_CHECK_FAULTS], "1 servo faults recorded"));
+	fails_only(&rec, AMB_CHECK_FAULTS, "1 servo faults recorded");
 	assert_true(r.braking_clamps > 0);
 	assert_int_equal(r.clamps_in_changes, 0);
 	assert_non_null(strstr(r.note[AMB_CHECK_CONTINUITY], "fault policy braking"));
 	/* the loop's report of the fault taken out: the silent servo still shows */
 	assert_int_equal(drop_events(&rec, AMB_EV_FAULT_TIMEOUT, 5), 1);
-	fails_only(&rec, AMB_CHECK_FAULTS);
-	assert_non_null(strstr(r.note[AMB_CHECK_FAULTS], "lh.hip gave no reply"));
+	fails_only(&rec, AMB_CHECK_FAULTS, "lh.hip gave no reply");
 	amb_recording_release(&rec);
 }
 
@@ -699,7 +694,7 @@ static void real_jump_fails_continuity(void **state)
 	(void)state;
 	need_real();
 	load(&rec, jump_csv);
-	fails_only(&rec, AMB_CHECK_CONTINUITY);
+	fails_only(&rec, AMB_CHECK_CONTINUITY, NULL);
 	assert_true(r.clamps_in_changes > 0);
 	assert_non_null(strstr(r.note[AMB_CHECK_CONTINUITY], "the gait jumped"));
 	/* a loop that failed to report its clamps: the positions give it away */
@@ -707,7 +702,7 @@ static void real_jump_fails_continuity(void **state)
 	drop_events(&rec, AMB_EV_CLAMP_VELOCITY, -2);
 	drop_events(&rec, AMB_EV_CLAMP_POSITION, -2);
 	drop_events(&rec, AMB_EV_CLAMP_END, -2);
-	fails_only(&rec, AMB_CHECK_CONTINUITY);
+	fails_only(&rec, AMB_CHECK_CONTINUITY, NULL);
 	assert_int_equal(r.clamp_events, 0);
 	assert_true(r.limit_cycles_in_changes > 0);
 	assert_non_null(strstr(r.note[AMB_CHECK_CONTINUITY], "limit at 2."));
