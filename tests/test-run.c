@@ -24,8 +24,7 @@ static int setup(void **state)
 	struct stat st;
 	const char *env = getenv("AMBLER_DATA_DIR");
 	(void)state;
-	snprintf(dir, sizeof dir, "%s", tu_tmpdir());
-	snprintf(puppet, sizeof puppet, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
+	tu_dir_and_horse(dir, sizeof dir, puppet, sizeof puppet);
 	snprintf(show, sizeof show, "%s/config/horse.show", AMBLER_TEST_SOURCE_DIR);
 	snprintf(path, sizeof path, "%s/motions",
 		 env && *env ? env : AMBLER_TEST_SOURCE_DIR "/data");
@@ -384,11 +383,5 @@ int main(void)
 	    cmocka_unit_test(killed_run_leaves_a_valid_recording),
 	    cmocka_unit_test(command_line),
 	};
-#if !AMBLER_HAVE_YAML
-	(void)tests;
-	(void)setup;
-	puts("built without libyaml: nothing to test");
-	return 0;
-#endif
-	return cmocka_run_group_tests(tests, setup, NULL);
+	return tu_run_yaml_tests(tests, setup, NULL);
 }

@@ -2,6 +2,8 @@
 #include "testutil.h"
 
 #include "ambler/motion.h"
+#include "ambler/options.h"
+#include "ambler/text.h"
 
 #include <errno.h>
 #include <signal.h>
@@ -24,32 +26,7 @@ const char *tu_tmpdir(void)
 
 char *tu_read_file(const char *path, size_t *len)
 {
-	FILE *f = fopen(path, "rb");
-	char *buf = NULL;
-	size_t n = 0, cap = 0;
-	if (!f)
-		return NULL;
-	for (;;) {
-		if (n + 4096 + 1 > cap) {
-			cap = (cap + 4096) * 2;
-			char *nb = realloc(buf, cap);
-			if (!nb) {
-				free(buf);
-				fclose(f);
-				return NULL;
-			}
-			buf = nb;
-		}
-		size_t r = fread(buf + n, 1, 4096, f);
-		n += r;
-		if (r < 4096)
-			break;
-	}
-	fclose(f);
-	buf[n] = '\0';
-	if (len)
-		*len = n;
-	return buf;
+	return amb_read_file(path, len); /* the library's reader: one way to read a file */
 }
 
 void tu_write_file(const char *path, const char *text)
@@ -87,11 +64,29 @@ int tu_run(char **out, char **err, const char *fmt, ...)
 	return WEXITSTATUS(st);
 }
 
+void tu_dir_and_horse(char *dir, size_t dir_size, char *puppet, size_t puppet_size)
+{
+	snprintf(dir, dir_size, "%s", tu_tmpdir());
+	snprintf(puppet, puppet_size, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
+}
+
 const char *tu_data(const char *item)
 {
 	static char path[512];
 	snprintf(path, sizeof path, "%s/data/%s", AMBLER_TEST_SOURCE_DIR, item);
 	return path;
+}
+
+int tu_run_yaml_group(const char *name, const struct CMUnitTest *tests, size_t n,
+		      CMFixtureFunction setup, CMFixtureFunction teardown)
+{
+#if !AMBLER_HAVE_YAML
+	(void)name, (void)tests, (void)n, (void)setup, (void)teardown;
+	puts("built without libyaml: nothing to test");
+	return 0;
+#else
+	return _cmocka_run_group_tests(name, tests, n, setup, teardown);
+#endif
 }
 
 void tu_make_example(struct amb_example *ex, int gait, const char *axis, const char *label, int high)
