@@ -16,64 +16,13 @@
 #include <termios.h>
 #include <unistd.h>
 
-struct sim_proc {
-	pid_t pid;
-	int out;	   /* its stdout */
-	char path[128];	   /* the pty it printed */
-	char errfile[256]; /* its stderr */
-};
-
-/* Start "ambler sim ARGS" and read the pty path from its first line. */
-static void sim_start(struct sim_proc *s, const char *args)
-{
-	int fd[2];
-	char cmd[1024];
-	size_t n = 0;
-	snprintf(s->errfile, sizeof s->errfile, "%s/sim.err", tu_tmpdir());
-	snprintf(cmd, sizeof cmd, "exec %s sim %s 2>%s", AMBLER_TEST_BINARY, args, s->errfile);
-	assert_int_equal(pipe(fd), 0);
-	s->pid = fork();
-	assert_true(s->pid >= 0);
-	if (s->pid == 0) {
-		dup2(fd[1], 1);
-		close(fd[0]);
-		close(fd[1]);
-		execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
-		_exit(127);
-	}
-	close(fd[1]);
-	s->out = fd[0];
-	/* the first line, within 10 s */
-	while (n + 1 < sizeof s->path) {
-		struct pollfd p = {.fd = s->out, .events = POLLIN};
-		char c = 0;
-		if (poll(&p, 1, 10000) != 1 || read(s->out, &c, 1) != 1)
-			fail_msg("ambler sim printed no path");
-		if (c == '\n')
-			break;
-		s->path[n++] = c;
-	}
-	s->path[n] = '\0';
-	assert_true(strncmp(s->path, "/dev/", 5) == 0);
-}
-
-/* SIGTERM it; returns its exit status. */
-static int sim_stop(struct sim_proc *s)
-{
-	int st;
-	kill(s->pid, SIGTERM);
-	assert_int_equal(waitpid(s->pid, &st, 0), s->pid);
-	close(s->out);
-	assert_true(WIFEXITED(st));
-	return WEXITSTATUS(st);
-}
 
 static void test_scan_dxl2(void **state)
 {
-	struct sim_proc s;
+	struct tu_sim s;
 	char *out = NULL, *err = NULL;
 	(void)state;
-	sim_start(&s, "--ids 1-4");
+	tu_sim_start(&s, "--ids 1-4");
 	/* a generous margin: on a busy machine the simulator may wait for a CPU */
 	assert_int_equal(tu_run(&out, &err,
 				"%s scan --port %s --protocol dxl2 --ids 0-8 --margin-us 200000",
@@ -87,7 +36,7 @@ static void test_scan_dxl2(void **state)
 	assert_non_null(strstr(err, "4 servos"));
 	free(out);
 	free(err);
-	assert_int_equal(sim_stop(&s), 0);
+	assert_int_equal(tu_sim_stop(&s), 0);
 	{
 		char *e = tu_read_file(s.errfile, NULL);
 		assert_non_null(e);
@@ -99,7 +48,7 @@ static void test_scan_dxl2(void **state)
 
 static void test_scan_feetech_and_faults(void **state)
 {
-	struct sim_proc s;
+	struct tu_sim s;
 	char *out = NULL;
 	char rec[300];
 	(void)state;
@@ -109,7 +58,7 @@ static void test_scan_feetech_and_faults(void **state)
 		snprintf(args, sizeof args,
 			 "--protocol sts --model sts3215 --ids 3,5,7 --fault 5:noreply --record %s",
 			 rec);
-		sim_start(&s, args);
+		tu_sim_start(&s, args);
 	}
 	assert_int_equal(
 	    tu_run(&out, NULL,
@@ -120,7 +69,7 @@ static void test_scan_feetech_and_faults(void **state)
 				 "3\t777\tSTS3215\n"
 				 "7\t777\tSTS3215\n");
 	free(out);
-	assert_int_equal(sim_stop(&s), 0);
+	assert_int_equal(tu_sim_stop(&s), 0);
 	{
 		char *r = tu_read_file(rec, NULL);
 		assert_non_null(r);
@@ -135,10 +84,10 @@ static void test_scan_feetech_and_faults(void **state)
 /* Paced at 57600 bps, the replies take their wire time; scan at the same rate still finds all. */
 static void test_paced(void **state)
 {
-	struct sim_proc s;
+	struct tu_sim s;
 	char *out = NULL;
 	(void)state;
-	sim_start(&s, "--ids 2,9 --baud 57600 --pace --model xm430");
+	tu_sim_start(&s, "--ids 2,9 --baud 57600 --pace --model xm430");
 	assert_int_equal(
 	    tu_run(&out, NULL,
 		   "%s scan --port %s --protocol dxl2 --baud 57600 --ids 0-20 --margin-us 200000",
@@ -148,21 +97,21 @@ static void test_paced(void **state)
 				 "2\t1020\tXM430-W350\n"
 				 "9\t1020\tXM430-W350\n");
 	free(out);
-	assert_int_equal(sim_stop(&s), 0);
+	assert_int_equal(tu_sim_stop(&s), 0);
 }
 
 static void test_nothing_answers(void **state)
 {
-	struct sim_proc s;
+	struct tu_sim s;
 	char *err = NULL;
 	(void)state;
-	sim_start(&s, "--protocol dxl1 --ids 1");
+	tu_sim_start(&s, "--protocol dxl1 --ids 1");
 	assert_int_equal(tu_run(NULL, &err, "%s scan --port %s --protocol dxl1 --ids 5-6",
 				AMBLER_TEST_BINARY, s.path),
 			 1);
 	assert_non_null(strstr(err, "ambler scan: no servo answered"));
 	free(err);
-	assert_int_equal(sim_stop(&s), 0);
+	assert_int_equal(tu_sim_stop(&s), 0);
 }
 
 /* The bus section of ambler bench runs and reports every figure (values are not judged here). */
@@ -197,11 +146,11 @@ static void test_echo(void **state)
 					0x55, 0x00, 0x24, 0x04, 0x2E, 0xFE, 0xDF};
 	uint8_t got[64];
 	size_t n = 0;
-	struct sim_proc s;
+	struct tu_sim s;
 	struct termios t;
 	int fd;
 	(void)state;
-	sim_start(&s, "--ids 1 --echo");
+	tu_sim_start(&s, "--ids 1 --echo");
 	fd = open(s.path, O_RDWR | O_NOCTTY);
 	assert_true(fd >= 0);
 	assert_int_equal(tcgetattr(fd, &t), 0);
@@ -222,7 +171,7 @@ static void test_echo(void **state)
 	assert_memory_equal(got, ping, sizeof ping);
 	assert_memory_equal(got + sizeof ping, reply, sizeof reply);
 	close(fd);
-	assert_int_equal(sim_stop(&s), 0);
+	assert_int_equal(tu_sim_stop(&s), 0);
 }
 
 static void test_usage(void **state)

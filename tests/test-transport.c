@@ -29,52 +29,6 @@
 /* On a machine shared with builds the far end may wait for a CPU. */
 #define MARGIN_US 200000
 
-struct sim_proc {
-	pid_t pid;
-	int out;
-	char path[128];
-};
-
-/* Start "ambler sim ARGS" and read the pty path from its first line. */
-static void sim_start(struct sim_proc *s, const char *args)
-{
-	int fd[2];
-	char cmd[1024];
-	size_t n = 0;
-	snprintf(cmd, sizeof cmd, "exec %s sim %s 2>/dev/null", AMBLER_TEST_BINARY, args);
-	assert_int_equal(pipe(fd), 0);
-	s->pid = fork();
-	assert_true(s->pid >= 0);
-	if (s->pid == 0) {
-		dup2(fd[1], 1);
-		close(fd[0]);
-		close(fd[1]);
-		execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
-		_exit(127);
-	}
-	close(fd[1]);
-	s->out = fd[0];
-	while (n + 1 < sizeof s->path) {
-		struct pollfd p = {.fd = s->out, .events = POLLIN};
-		char c = 0;
-		if (poll(&p, 1, 10000) != 1 || read(s->out, &c, 1) != 1)
-			fail_msg("ambler sim printed no path");
-		if (c == '\n')
-			break;
-		s->path[n++] = c;
-	}
-	s->path[n] = '\0';
-	assert_true(strncmp(s->path, "/dev/", 5) == 0);
-}
-
-static void sim_stop(struct sim_proc *s)
-{
-	int st;
-	kill(s->pid, SIGTERM);
-	assert_int_equal(waitpid(s->pid, &st, 0), s->pid);
-	close(s->out);
-}
-
 static const char *model_of(const char *protocol)
 {
 	return !strcmp(protocol, "dxl2") ? "xl430" : !strcmp(protocol, "dxl1") ? "ax12" : "sts3215";
@@ -141,13 +95,13 @@ static void test_sim_matrix(void **state)
 	(void)state;
 	for (size_t p = 0; p < 3; p++)
 		for (size_t b = 0; b < 3; b++) {
-			struct sim_proc s;
+			struct tu_sim s;
 			struct amb_bus *bus;
 			char args[128];
 			struct amb_bus_totals t;
 			snprintf(args, sizeof args, "--protocol %s --model %s --ids 1-3 --baud %u",
 				 protocols[p], model_of(protocols[p]), bauds[b]);
-			sim_start(&s, args);
+			tu_sim_start(&s, args);
 			bus = open_bus(s.path, protocols[p], bauds[b], AMB_ECHO_AUTO);
 			drive(bus);
 			/* ambler sim does not echo: auto found that out */
@@ -155,7 +109,7 @@ static void test_sim_matrix(void **state)
 			amb_bus_totals(bus, &t);
 			assert_int_equal(t.echo_bytes, 0);
 			amb_bus_close(bus);
-			sim_stop(&s);
+			tu_sim_stop(&s);
 		}
 }
 
@@ -348,12 +302,12 @@ static void test_echo_mismatch(void **state)
 /* A second opener of the same port is refused: in the library and at the command line. */
 static void test_exclusive(void **state)
 {
-	struct sim_proc s;
+	struct tu_sim s;
 	struct amb_bus *bus, *second;
 	struct amb_bus_config c;
 	char *err = NULL, want[256];
 	(void)state;
-	sim_start(&s, "--ids 1-3");
+	tu_sim_start(&s, "--ids 1-3");
 	bus = open_bus(s.path, "dxl2", 1000000, AMB_ECHO_AUTO);
 	amb_bus_config_init(&c);
 	c.protocol = "dxl2";
@@ -373,20 +327,20 @@ static void test_exclusive(void **state)
 	assert_int_equal(tu_run(NULL, NULL, "%s scan --port %s --protocol dxl2 --ids 1-3 --margin-us 200000",
 				AMBLER_TEST_BINARY, s.path),
 			 0);
-	sim_stop(&s);
+	tu_sim_stop(&s);
 }
 
 /* The margin of a USB adapter is its latency timer (sysfs) and a slice, not a fixed guess. */
 static void test_latency_margin(void **state)
 {
-	struct sim_proc s;
+	struct tu_sim s;
 	char dir[512], file[600], cmd[700], tmp[256];
 	(void)state;
 	if (!amb_transport_find("serial"))
 		skip(); /* termios keeps the fixed margin */
-	sim_start(&s, "--ids 1-3");
+	tu_sim_start(&s, "--ids 1-3");
 	snprintf(tmp, sizeof tmp, "%s", tu_tmpdir());
-	snprintf(dir, sizeof dir, "%s/sys/class/tty/%s/device", tmp, s.path + 5);
+	snprintf(dir, sizeof dir, "%s/sys/class/tty/%.120s/device", tmp, s.path + 5);
 	snprintf(cmd, sizeof cmd, "mkdir -p %s", dir);
 	assert_int_equal(system(cmd), 0);
 	snprintf(file, sizeof file, "%s/latency_timer", dir);
@@ -409,7 +363,7 @@ static void test_latency_margin(void **state)
 		amb_bus_close(bus);
 	}
 	unsetenv("AMBLER_SYSFS_ROOT");
-	sim_stop(&s);
+	tu_sim_stop(&s);
 }
 
 /* The errors people hit, with their exit status. */
@@ -444,10 +398,10 @@ static void test_port_errors(void **state)
 /* Nothing answers: scan and run point to scan --all-bauds, which tries the standard rates. */
 static void test_nothing_answers(void **state)
 {
-	struct sim_proc s;
+	struct tu_sim s;
 	char *out = NULL, *err = NULL, puppet[512], want[512];
 	(void)state;
-	sim_start(&s, "--protocol sts --model sts3215 --ids 30");
+	tu_sim_start(&s, "--protocol sts --model sts3215 --ids 30");
 	assert_int_equal(tu_run(NULL, &err, "%s scan --port %s --protocol sts --ids 1-2",
 				AMBLER_TEST_BINARY, s.path),
 			 1);
@@ -476,7 +430,7 @@ static void test_nothing_answers(void **state)
 	if (!strstr(err, want))
 		fail_msg("no \"%s\" in: %s", want, err);
 	free(err);
-	sim_stop(&s);
+	tu_sim_stop(&s);
 }
 
 /* bus.echo in a puppet file. */

@@ -6,6 +6,7 @@
 #include "ambler/text.h"
 
 #include <errno.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -152,4 +153,46 @@ void tu_limit_file_size(long bytes)
 		limited = 0;
 	}
 	errno = err;
+}
+
+void tu_sim_start(struct tu_sim *s, const char *args)
+{
+	int fd[2];
+	char cmd[1024];
+	size_t n = 0;
+	snprintf(s->errfile, sizeof s->errfile, "%s/sim.err", tu_tmpdir());
+	snprintf(cmd, sizeof cmd, "exec %s sim %s 2>%s", AMBLER_TEST_BINARY, args, s->errfile);
+	assert_int_equal(pipe(fd), 0);
+	s->pid = fork();
+	assert_true(s->pid >= 0);
+	if (s->pid == 0) {
+		dup2(fd[1], 1);
+		close(fd[0]);
+		close(fd[1]);
+		execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
+		_exit(127);
+	}
+	close(fd[1]);
+	s->out = fd[0];
+	/* the first line, within 10 s */
+	while (n + 1 < sizeof s->path) {
+		struct pollfd p = {.fd = s->out, .events = POLLIN};
+		char c = 0;
+		if (poll(&p, 1, 10000) != 1 || read(s->out, &c, 1) != 1)
+			fail_msg("ambler sim printed no path");
+		if (c == '\n')
+			break;
+		s->path[n++] = c;
+	}
+	s->path[n] = '\0';
+	assert_true(strncmp(s->path, "/dev/", 5) == 0);
+}
+
+int tu_sim_stop(struct tu_sim *s)
+{
+	int st;
+	kill(s->pid, SIGTERM);
+	assert_int_equal(waitpid(s->pid, &st, 0), s->pid);
+	close(s->out);
+	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }

@@ -27,6 +27,19 @@ void tu_dir_and_horse(char *dir, size_t dir_size, char *puppet, size_t puppet_si
 /* Path of the shipped data directory in the source tree, e.g. tu_data("motions"). */
 const char *tu_data(const char *item);
 
+/* "ambler sim" in its own process, and the pseudo-terminal it serves. */
+struct tu_sim {
+	int pid;
+	int out;	   /* its stdout */
+	char path[128];	   /* the pty it printed */
+	char errfile[256]; /* its stderr */
+};
+/* Start "ambler sim ARGS" and read the pty path from its first line (within
+ * 10 s); fails the test otherwise. */
+void tu_sim_start(struct tu_sim *s, const char *args);
+/* SIGTERM it and wait; returns its exit status (-1 if it did not exit). */
+int tu_sim_stop(struct tu_sim *s);
+
 /*
  * cmocka_run_group_tests for a program whose tests all read puppet files: in
  * a build without libyaml it says so and passes instead.
