@@ -113,10 +113,12 @@ typedef int (*amb_loop_hook_fn)(void *ctx, struct amb_loop *l, double t_s);
 
 /**
  * Cycle at the fixed rate on absolute deadlines (clock_nanosleep
- * TIMER_ABSTIME on CLOCK_MONOTONIC) until the loop is done: cycle k at k
- * periods after amb_loop_begin(), which must have succeeded and whose state
- * (goals = present positions, all read) is the run's row at time 0. A cycle that overruns skips the deadlines it
- * missed (counted, recorded), so lateness never accumulates into drift.
+ * TIMER_ABSTIME on CLOCK_MONOTONIC) until the loop is done. amb_loop_begin()
+ * must have succeeded; its state (goals = present positions, all read) is the
+ * run's row at time 0, and time 0 is this call when no cycle has run yet
+ * (servos hold still between the two), so cycle k runs k periods after it. A
+ * cycle that overruns skips the deadlines it missed (counted, recorded), so
+ * lateness never accumulates into drift.
  * @return 0 when done, 1 when the hook asked to leave.
  */
 AMB_API int amb_loop_run(struct amb_loop *l, amb_loop_hook_fn hook, void *ctx,

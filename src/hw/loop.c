@@ -43,6 +43,7 @@ struct amb_loop {
 	unsigned long faults, clamps;
 	uint64_t eval_ns;
 	struct timespec begun;
+	int cycled; /* a cycle has run since begin */
 	int32_t goal[AMB_PUPPET_MAX_SERVOS], present[AMB_PUPPET_MAX_SERVOS];
 	uint8_t ok[AMB_PUPPET_MAX_SERVOS], alarm[AMB_PUPPET_MAX_SERVOS];
 	unsigned retries[AMB_PUPPET_MAX_SERVOS];
@@ -265,6 +266,7 @@ int amb_loop_begin(struct amb_loop *l, struct amb_diag *d)
 	l->read = 1;
 	l->answered = l->n;
 	memset(l->ok, 1, (size_t)l->n);
+	l->cycled = 0;
 	clock_gettime(CLOCK_MONOTONIC, &l->begun);
 	return 0;
 }
@@ -320,6 +322,7 @@ void amb_loop_abort(struct amb_loop *l, double t_s)
 	if (l->state == AMB_LOOP_DONE && l->stop_requested > 1)
 		return;
 	l->now = t_s;
+	l->cycled = 1;
 	l->stop_requested = 2;
 	note(l, -1, AMB_EV_ABORT, 0, "torque off at once");
 	if (l->io->torque(l->io->ctx, 0) < 0)
@@ -581,10 +584,18 @@ static int ts_before(const struct timespec *a, const struct timespec *b)
 int amb_loop_run(struct amb_loop *l, amb_loop_hook_fn hook, void *ctx,
 		 struct amb_loop_timing *timing)
 {
-	struct timespec next = l->begun, now;
+	struct timespec next, now;
 	long period_ns = lround(l->dt * 1e9);
 	struct amb_loop_timing tm = {.period_s = l->dt};
 	double t = 0;
+	/*
+	 * What the caller did between begin and here (committing the recording,
+	 * starting threads, locking memory) held every servo where it was, torque
+	 * on: the schedule starts now, so that time is no overrun of cycle 1.
+	 */
+	if (!l->cycled)
+		clock_gettime(CLOCK_MONOTONIC, &l->begun);
+	next = l->begun;
 	/* Times from here on are measured, not k periods: say so to the checker. */
 	amb_event_push(l->ring, 0, -1, AMB_EV_REAL_TIME, l->dt, "monotonic clock");
 	/* Begin was the row at time 0; cycle k runs at k periods after it. */
