@@ -10,15 +10,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void load_shape(const char *name, struct amb_shape *s)
-{
-	char path[512];
-	struct amb_diag d = {0};
-	snprintf(path, sizeof path, "%s/%s.shape", tu_data("shapes"), name);
-	if (amb_shape_load(path, s, &d) < 0)
-		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
-}
-
 static void test_rest_and_neutral(void **state)
 {
 	static const char *const presets[] = {"horse", "lion", "fantasy", "dog"};
@@ -27,7 +18,7 @@ static void test_rest_and_neutral(void **state)
 		struct amb_shape s, n;
 		struct amb_vec3 p[AMB_SHAPE_POINTS];
 		double rest[AMB_JOINTS], zero[AMB_JOINTS] = {0};
-		load_shape(presets[k], &s);
+		tu_load_shape(presets[k], &s);
 		/* the rest rotations give the shape back */
 		amb_shape_rest_pose(&s, rest);
 		amb_kin_pose(&s, rest, p);
@@ -53,7 +44,7 @@ static void test_sign_convention(void **state)
 	struct amb_vec3 p[AMB_SHAPE_POINTS];
 	double pose[AMB_JOINTS] = {0};
 	(void)state;
-	load_shape("horse", &s);
+	tu_load_shape("horse", &s);
 	/* +10 deg at the left shoulder swings the whole leg forward (motion.h) */
 	pose[AMB_LF_SHOULDER] = 10;
 	amb_kin_pose(&s, pose, p);
@@ -133,7 +124,7 @@ static void test_known_stride(void **state)
 	struct amb_shape s;
 	struct amb_cycle_stats st;
 	(void)state;
-	load_shape("horse", &s);
+	tu_load_shape("horse", &s);
 	synthetic_stride(&s, strike, duty, poses);
 	assert_int_equal(amb_kin_analyze(&s, poses, N, period, tol, &st, toe), 0);
 	/* the swing arch is below tol for a while, but moves forward: not contact */
@@ -184,7 +175,7 @@ static void test_shipped_library(void **state)
 	int n, checked = 0, failures = 0;
 	(void)state;
 	snprintf(dir, sizeof dir, "%s", tu_data("motions")); /* tu_data's buffer is reused */
-	load_shape("horse", &s);
+	tu_load_shape("horse", &s);
 	n = scandir(dir, &names, NULL, alphasort);
 	if (n <= 0)
 		skip();

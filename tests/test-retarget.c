@@ -15,15 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void load_shape(const char *name, struct amb_shape *s)
-{
-	char path[512];
-	struct amb_diag d = {0};
-	snprintf(path, sizeof path, "%s/%s.shape", tu_data("shapes"), name);
-	if (amb_shape_load(path, s, &d) < 0)
-		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
-}
-
 static struct amb_motion_lib *shipped(void)
 {
 	struct amb_motion_lib *lib = amb_motion_lib_new();
@@ -102,7 +93,7 @@ static void test_planted_on_every_shape(void **state)
 	for (size_t k = 0; k < sizeof shapes / sizeof shapes[0]; k++) {
 		struct amb_shape shape;
 		double len[AMB_LEGS];
-		load_shape(shapes[k], &shape);
+		tu_load_shape(shapes[k], &shape);
 		for (int leg = 0; leg < AMB_LEGS; leg++)
 			len[leg] = amb_kin_leg_length(&shape, leg);
 		worst_lift = worst_slip = worst_duty = 0;
@@ -204,7 +195,7 @@ static void test_claimed_stance_on_ground(void **state)
 	const struct amb_shape *from[32];
 	static double poses[n * AMB_JOINTS], toe_y[n * AMB_LEGS];
 	(void)state;
-	load_shape("horse", &horse);
+	tu_load_shape("horse", &horse);
 	assert_true(amb_motion_lib_count(lib) <= 32);
 	for (int i = 0; i < amb_motion_lib_count(lib); i++)
 		from[i] = &horse;
@@ -212,7 +203,7 @@ static void test_claimed_stance_on_ground(void **state)
 		struct amb_shape shape;
 		struct amb_diag d = {0};
 		double worst = 0;
-		load_shape(shapes[k], &shape);
+		tu_load_shape(shapes[k], &shape);
 		struct amb_motion_lib *re = amb_motion_lib_retarget(lib, from, &shape, NULL, &d);
 		assert_non_null(re);
 		for (int gait = 0; gait < AMB_GAITS; gait++)
@@ -327,7 +318,7 @@ static void test_onto_itself(void **state)
 	struct amb_motion_lib *lib = shipped();
 	struct amb_shape horse;
 	(void)state;
-	load_shape("horse", &horse);
+	tu_load_shape("horse", &horse);
 	for (int i = 0; i < amb_motion_lib_count(lib); i++) {
 		const struct amb_example *ex = amb_motion_lib_get(lib, i);
 		struct amb_example re;
@@ -361,8 +352,8 @@ static void test_library(void **state)
 	struct amb_diag d = {0};
 	double rms = -1;
 	(void)state;
-	load_shape("horse", &horse);
-	load_shape("lion", &lion);
+	tu_load_shape("horse", &horse);
+	tu_load_shape("lion", &lion);
 	for (int i = 1; i < amb_motion_lib_count(lib); i++)
 		from[i] = &horse;
 	re = amb_motion_lib_retarget(lib, from, &lion, &rms, &d);

@@ -12,20 +12,11 @@
 /* cmocka's assert_float_equal compares floats: too coarse here */
 #define assert_near(a, b, eps) assert_true(fabs((a) - (b)) <= (eps))
 
-static void load_shape(const char *name, struct amb_shape *s)
-{
-	char path[512];
-	struct amb_diag d = { 0 };
-	snprintf(path, sizeof path, "%s/data/shapes/%s.shape", AMBLER_TEST_SOURCE_DIR, name);
-	if (amb_shape_load(path, s, &d) < 0)
-		fail_msg("%s: %s", path, d.msg);
-}
-
 static void test_hip_height(void **state)
 {
 	struct amb_shape horse, pony;
 	(void)state;
-	load_shape("horse", &horse);
+	tu_load_shape("horse", &horse);
 	/* the preset's hip joints stand 1.271 m over its toes (y = 0) */
 	assert_near(amb_hip_height(&horse), 1.271, 1e-9);
 	pony = horse;
@@ -41,8 +32,8 @@ static void test_same_froude_same_gait(void **state)
 	struct amb_shape horse, lion, pony;
 	double fr[] = { 0.1, 0.3, 0.45, 0.6, 1.0, 2.4, 3.0, 6.0 };
 	(void)state;
-	load_shape("horse", &horse);
-	load_shape("lion", &lion);
+	tu_load_shape("horse", &horse);
+	tu_load_shape("lion", &lion);
 	pony = horse;
 	assert_int_equal(amb_shape_scale(&pony, 0.55), 0);
 	for (size_t i = 0; i < sizeof fr / sizeof fr[0]; i++) {

@@ -3,6 +3,7 @@
 
 #include "ambler/motion.h"
 #include "ambler/options.h"
+#include "ambler/shape.h"
 #include "ambler/text.h"
 
 #include <errno.h>
@@ -195,4 +196,15 @@ int tu_sim_stop(struct tu_sim *s)
 	assert_int_equal(waitpid(s->pid, &st, 0), s->pid);
 	close(s->out);
 	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+void tu_load_shape(const char *name, struct amb_shape *s)
+{
+	char path[1024];
+	struct amb_diag d = {0};
+	if ((size_t)snprintf(path, sizeof path, "%s/%.200s.shape", tu_data("shapes"), name) >=
+	    sizeof path)
+		fail_msg("shape path too long for %s", name);
+	if (amb_shape_load(path, s, &d) < 0)
+		fail_msg("%s:%d: %s", d.file, d.line, d.msg);
 }

@@ -26,6 +26,10 @@ int tu_run(char **out, char **err, const char *fmt, ...) __attribute__((format(p
 void tu_dir_and_horse(char *dir, size_t dir_size, char *puppet, size_t puppet_size);
 /* Path of the shipped data directory in the source tree, e.g. tu_data("motions"). */
 const char *tu_data(const char *item);
+/* Load the shipped shape preset NAME into *s; fails the test, naming the
+ * file and line, if it does not load. */
+struct amb_shape;
+void tu_load_shape(const char *name, struct amb_shape *s);
 
 /* "ambler sim" in its own process, and the pseudo-terminal it serves. */
 struct tu_sim {
