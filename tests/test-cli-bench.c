@@ -12,7 +12,7 @@
 /* The value of "key" in bench --json output; fails the test when it is missing. */
 static double json_value(const char *out, const char *key)
 {
-	char pat[96];
+	char pat[128];
 	const char *at;
 	snprintf(pat, sizeof pat, "\"%s\": ", key);
 	at = strstr(out, pat);

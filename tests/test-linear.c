@@ -39,10 +39,15 @@ static void add(struct text *t, const char *fmt, ...)
 {
 	va_list ap;
 	int n;
+	if (!t->s) {
+		t->cap = 256;
+		t->s = malloc(t->cap);
+		assert_non_null(t->s);
+	}
 	for (;;) {
 		size_t room = t->cap - t->len;
 		va_start(ap, fmt);
-		n = vsnprintf(t->s ? t->s + t->len : NULL, room, fmt, ap);
+		n = vsnprintf(t->s + t->len, room, fmt, ap);
 		va_end(ap);
 		assert_true(n >= 0);
 		if ((size_t)n < room)

@@ -48,7 +48,7 @@ struct tu_sim {
 	int pid;
 	int out;	   /* its stdout */
 	char path[128];	   /* the pty it printed */
-	char errfile[256]; /* its stderr */
+	char errfile[300]; /* its stderr */
 };
 /* Start "ambler sim ARGS" and read the pty path from its first line (within
  * 10 s); fails the test otherwise. */

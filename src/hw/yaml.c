@@ -33,8 +33,10 @@ static int line_of(const yaml_node_t *n)
 	return (int)n->start_mark.line + 1;
 }
 
-static int fail(struct reader *r, const yaml_node_t *n, const char *fmt, ...)
+static void say(struct reader *r, const yaml_node_t *n, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+/* A problem at a node; always -1, in a form the compiler sees through. */
+#define fail(r, n, ...) (say(r, n, __VA_ARGS__), -1)
 
 /* A problem at a line (and column, 0 when unknown) with its errno. */
 static int fail_at(struct reader *r, int line, int col, int err, const char *msg)
@@ -46,15 +48,14 @@ static int fail_at(struct reader *r, int line, int col, int err, const char *msg
 	return amb_diag_set(r->d, r->file, line, err, "%s", msg);
 }
 
-static int fail(struct reader *r, const yaml_node_t *n, const char *fmt, ...)
+static void say(struct reader *r, const yaml_node_t *n, const char *fmt, ...)
 {
 	char msg[sizeof ((struct amb_diag *)0)->msg];
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
-	return fail_at(r, n ? line_of(n) : 0, n ? (int)n->start_mark.column + 1 : 0, AMB_EPARSE,
-		       msg);
+	fail_at(r, n ? line_of(n) : 0, n ? (int)n->start_mark.column + 1 : 0, AMB_EPARSE, msg);
 }
 
 static yaml_node_t *node(struct reader *r, int index)
