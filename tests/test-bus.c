@@ -381,6 +381,56 @@ static void test_late(void **state)
 	rig_close(&r);
 }
 
+/*
+ * The input is flushed before a frame only when bytes of an old transaction
+ * may still come: after the open, a timeout or noise. Clean cycles cost no
+ * flush, and a late answer is still never taken for the next one.
+ */
+static void test_flush_when_stale(void **state)
+{
+	struct rig r;
+	struct amb_bus_totals t0, t1;
+	int32_t goal[3] = {2047, 2047, 2047}, present[3], v;
+	uint8_t ok[3];
+	(void)state;
+	rig_open(&r, "dxl2", "1-3", "xl430", 0);
+	assert_int_equal(amb_bus_write_pose(r.bus, goal), 0);
+	amb_bus_totals(r.bus, &t0);
+	assert_int_equal(t0.flushes, 1); /* the first frame after the open */
+	for (int k = 0; k < 10; k++) {
+		assert_int_equal(amb_bus_write_pose(r.bus, goal), 0);
+		assert_int_equal(amb_bus_read_positions(r.bus, present, ok), 3);
+	}
+	amb_bus_totals(r.bus, &t1);
+	assert_int_equal(t1.flushes, t0.flushes);
+	/* a timeout: the next frame flushes, once */
+	assert_int_equal(amb_sim_fault(r.sim, "2:late=3ms", NULL), 0);
+	assert_int_equal(amb_bus_read_reg(r.bus, 2, AMB_REG(present_position), &v), -1);
+	assert_int_equal(errno, AMB_ETIMEOUT);
+	amb_sim_fault_clear(r.sim);
+	amb_sim_advance(r.sim, amb_sim_time(r.sim) + 0.01); /* servo 2's late answers are in */
+	amb_bus_totals(r.bus, &t0);
+	assert_int_equal(amb_bus_read_reg(r.bus, 1, AMB_REG(present_position), &v), 0);
+	assert_int_equal(v, 2047);
+	amb_bus_totals(r.bus, &t1);
+	assert_int_equal(t1.flushes, t0.flushes + 1);
+	assert_int_equal(amb_bus_read_reg(r.bus, 3, AMB_REG(present_position), &v), 0);
+	amb_bus_totals(r.bus, &t0);
+	assert_int_equal(t0.flushes, t1.flushes);
+	/* a corrupt answer: skipped, and the next frame (its retry) flushes */
+	assert_int_equal(amb_sim_fault(r.sim, "1:crc", NULL), 0);
+	assert_int_equal(amb_bus_read_reg(r.bus, 1, AMB_REG(present_position), &v), -1);
+	amb_sim_fault_clear(r.sim);
+	amb_bus_totals(r.bus, &t1);
+	assert_true(t1.garbage_bytes > t0.garbage_bytes);
+	assert_int_equal(t1.flushes, t0.flushes + 2); /* the two retries */
+	assert_int_equal(amb_bus_read_reg(r.bus, 1, AMB_REG(present_position), &v), 0);
+	assert_int_equal(amb_bus_read_reg(r.bus, 1, AMB_REG(present_position), &v), 0);
+	amb_bus_totals(r.bus, &t0);
+	assert_int_equal(t0.flushes, t1.flushes + 1);
+	rig_close(&r);
+}
+
 /* Noise on the whole bus: many cycles, never a wrong value. */
 static void noise_case(const char *protocol, const char *model, const char *spec)
 {
@@ -641,6 +691,7 @@ int main(void)
 	    cmocka_unit_test(test_noreply),
 	    cmocka_unit_test(test_corrupt),
 	    cmocka_unit_test(test_late),
+	    cmocka_unit_test(test_flush_when_stale),
 	    cmocka_unit_test(test_noise),
 	    cmocka_unit_test(test_overload_and_reboot),
 	    cmocka_unit_test(test_vanish),

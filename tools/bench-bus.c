@@ -7,6 +7,8 @@
  * Every figure stands beside the same measurement of a plain Protocol 2.0
  * host written without the library (bench-plain.c), and the ratio.
  */
+/* posix_openpt() and friends are X/Open */
+#define _XOPEN_SOURCE 700
 #include "bench.h"
 #include "cli.h"
 
@@ -15,12 +17,15 @@
 #include "ambler/sim.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <termios.h>
 #include <unistd.h>
 
 #define SERVOS BENCH_SERVOS
@@ -271,6 +276,8 @@ static int run_cycles_at(struct amb_bus *bus, double run_s, uint32_t baud,
 	     (double)(t1.reply_delay_us - t0.reply_delay_us) * 1e-6) /
 	    (double)n;
 	out->incomplete = (int)((uint64_t)SERVOS * n - (t1.replies - t0.replies));
+	out->out = (size_t)((t1.bytes_out - t0.bytes_out) / n);
+	out->in = (size_t)((t1.bytes_in - t0.bytes_in) / n);
 	return 0;
 }
 
@@ -429,6 +436,83 @@ static int real_cycles(double run_s, uint32_t baud, int plain, struct bench_cycl
 	return rc;
 }
 
+/*
+ * The rig's own ceiling: the most any host could get over this kernel's
+ * pseudo-terminal. A bare chain (a child that reads a cycle's out bytes,
+ * waits out the cycle's wire time on the clock and answers its in bytes)
+ * and a bare host (one write, one read, nothing encoded or decoded),
+ * scheduled as the real runs are. What the pty's two hand-offs a cycle cost
+ * is 1 - ceiling; no host can do better than the ceiling on this machine.
+ */
+static int rig_ceiling(uint32_t baud, size_t out, size_t in, double run_s, double *fraction)
+{
+	uint8_t buf[1024] = {0};
+	double wire_s = (double)(out + in) * 10.0 / baud, dt;
+	uint64_t start, n = 0;
+	struct termios tio;
+	int master = posix_openpt(O_RDWR | O_NOCTTY), host = -1, rc = -1;
+	const char *name;
+	pid_t pid = -1;
+	if (out > sizeof buf || in > sizeof buf || master < 0 || grantpt(master) ||
+	    unlockpt(master) || !(name = ptsname(master)) ||
+	    (host = open(name, O_RDWR | O_NOCTTY | O_NONBLOCK)) < 0 || tcgetattr(host, &tio))
+		goto out;
+	cfmakeraw(&tio);
+	if (tcsetattr(host, TCSANOW, &tio))
+		goto out;
+	fflush(NULL);
+	pid = fork();
+	if (pid == 0) {
+		close(host);
+		for (;;) {
+			size_t got = 0;
+			uint64_t due;
+			while (got < out) {
+				ssize_t r = read(master, buf, out - got);
+				if (r <= 0)
+					_exit(0); /* the host closed its end */
+				got += (size_t)r;
+			}
+			due = bench_now_ns() + (uint64_t)(wire_s * 1e9);
+			while (bench_now_ns() < due)
+				;
+			if (write(master, buf, in) != (ssize_t)in)
+				_exit(0);
+		}
+	}
+	if (pid < 0)
+		goto out;
+	raise_chain(pid);
+	start = bench_now_ns();
+	do {
+		size_t got = 0;
+		if (write(host, buf, out) != (ssize_t)out)
+			goto out;
+		while (got < in) {
+			struct pollfd pfd = {.fd = host, .events = POLLIN};
+			ssize_t r;
+			if (poll(&pfd, 1, 1000) <= 0)
+				goto out;
+			r = read(host, buf, in - got);
+			if (r > 0)
+				got += (size_t)r;
+		}
+		n++;
+	} while ((dt = seconds_since(start)) < run_s);
+	*fraction = (double)n * wire_s / dt;
+	rc = 0;
+out:
+	if (rc)
+		cli_error("bench: the pty rig's ceiling: %s", strerror(errno));
+	if (host >= 0)
+		close(host);
+	if (master >= 0)
+		close(master);
+	if (pid > 0)
+		waitpid(pid, NULL, 0);
+	return rc;
+}
+
 /* A rate's name in the keys: 57600, 1M, 4M. */
 static void rate_name(char *out, size_t cap, uint32_t baud)
 {
@@ -442,19 +526,29 @@ static int bench_real(struct bench_report *r, double run_s)
 {
 	static const uint32_t bauds[] = {57600, 1000000, 4000000};
 	double load[1] = {0};
+	struct bench_sched saved;
+	int rc = 0;
 	if (getloadavg(load, 1) == 1)
 		bench_add(r, "bus_real_load_average", load[0], "",
 			  "bus: the machine's load average (1 min) before the real runs");
+	bench_add(r, "bus_real_host_realtime", bench_realtime(&saved), "",
+		  "bus: the host ran SCHED_FIFO, as 'ambler run' does (1 yes)");
 	for (size_t k = 0; k < sizeof bauds / sizeof bauds[0]; k++) {
 		struct bench_cycles c, plain;
-		double cpu = 0, cpu_plain = 0;
+		double cpu = 0, cpu_plain = 0, ceiling = 0;
 		const char *transport = "";
 		char key[64], label[160], what[80], rate[16];
 		int rt = 0, rt_plain = 0;
 		rate_name(rate, sizeof rate, bauds[k]);
 		if (real_cycles(run_s, bauds[k], 0, &c, &cpu, &transport, &rt) ||
-		    real_cycles(run_s, bauds[k], 1, &plain, &cpu_plain, &transport, &rt_plain))
-			return -1;
+		    real_cycles(run_s, bauds[k], 1, &plain, &cpu_plain, &transport, &rt_plain)) {
+			rc = -1;
+			break;
+		}
+		if (rig_ceiling(bauds[k], c.out, c.in, run_s, &ceiling)) {
+			rc = -1;
+			break;
+		}
 		plain.wire_s = c.wire_s; /* the same bytes on the wire */
 		snprintf(key, sizeof key, "bus_real_fraction_of_wire_%s", rate);
 		snprintf(label, sizeof label, "bus: %s bps, rd 0, %s, paced chain: cycles / wire limit",
@@ -468,6 +562,14 @@ static int bench_real(struct bench_report *r, double run_s)
 		snprintf(label, sizeof label, "bus: ours / plain host, %s bps paced / wire limit",
 			 rate);
 		bench_add(r, key, plain.per_s > 0 ? c.per_s / plain.per_s : 0, "x", label);
+		snprintf(key, sizeof key, "bus_real_rig_ceiling_%s", rate);
+		snprintf(label, sizeof label,
+			 "bus: baseline, bare host and bare chain over the pty at %s bps / wire limit",
+			 rate);
+		bench_add(r, key, ceiling, "", label);
+		snprintf(key, sizeof key, "bus_real_fraction_of_ceiling_%s", rate);
+		snprintf(label, sizeof label, "bus: ours / the pty rig's ceiling at %s bps", rate);
+		bench_add(r, key, ceiling > 0 ? c.per_s * c.wire_s / ceiling : 0, "x", label);
 		snprintf(key, sizeof key, "bus_real_wire_limit_cycles_per_s_%s", rate);
 		snprintf(label, sizeof label, "bus: baseline, that cycle's limit on a %s bps wire",
 			 rate);
@@ -482,7 +584,8 @@ static int bench_real(struct bench_report *r, double run_s)
 		bench_add(r, key, rt && rt_plain, "",
 			  "bus: the chain's process ran SCHED_FIFO (1 yes)");
 	}
-	return 0;
+	bench_realtime_end(&saved);
+	return rc;
 }
 
 /* Cycles through a pty to a chain in a child process: the bus's, then the plain host's. */

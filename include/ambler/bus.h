@@ -332,6 +332,7 @@ struct amb_bus_totals {
 	uint64_t echo_faults;	 /**< echoes that did not match what was sent, or never came */
 	uint64_t fallback_reads; /**< second reads (fast, then plain sync) of servos a fast sync read lost */
 	uint64_t salvaged;	 /**< values taken from the whole pieces of corrupt fast sync read replies */
+	uint64_t flushes;	 /**< input flushed before a frame: after an open, a timeout or noise only */
 };
 AMB_API void amb_bus_totals(const struct amb_bus *b, struct amb_bus_totals *t);
 /** @return AMB_ECHO_ON or AMB_ECHO_OFF, or AMB_ECHO_AUTO while nothing has been sent. */

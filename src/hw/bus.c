@@ -97,6 +97,12 @@ struct amb_bus {
 
 	uint8_t rx[BUS_RX_MAX];
 	size_t rxn;
+	/*
+	 * Bytes of an old transaction may still come in: after a timeout, noise,
+	 * a failed write or a (re)open. Only then does a new frame flush the
+	 * input first; a cycle whose replies all came in clean costs no flush.
+	 */
+	int stale;
 	uint8_t tx[AMB_PACKET_MAX];
 	struct amb_packet pkt;
 	/* a fast sync read's corrupt reply, kept for the pieces that are whole */
@@ -193,6 +199,7 @@ struct amb_bus *amb_bus_open(const struct amb_bus_config *c)
 		if (amb_port_resolve(c->port, b->path, sizeof b->path, NULL) < 0)
 			goto fail;
 	}
+	b->stale = 1;
 	b->link = ops->open(b->path[0] ? b->path : c->port, c->baud, c->transport_arg,
 			    c->pace ? AMB_TRANSPORT_PACE : 0);
 	if (!b->link)
@@ -308,6 +315,7 @@ static int port_gone(int err)
 /* A transport call failed with err: a gone port is lost once, recorded, ENODEV from then on. */
 static int link_failed(struct amb_bus *b, int err)
 {
+	b->stale = 1;
 	if (port_gone(err) && !b->gone) {
 		b->gone = 1;
 		fault(b, -1, AMB_FAULT_LOST, (uint32_t)err);
@@ -356,6 +364,7 @@ int amb_bus_reopen(struct amb_bus *b)
 	snprintf(b->path, sizeof b->path, "%s", path);
 	b->gone = 0;
 	b->rxn = 0;
+	b->stale = 1;
 	b->echo = b->echo_cfg; /* it may be another adapter: auto asks again */
 	b->margin_us = b->margin_cfg < 0 ? ops->margin_us : (uint32_t)b->margin_cfg;
 	if (b->margin_cfg < 0 && ops->link_margin_us)
@@ -477,6 +486,16 @@ static void consume(struct amb_bus *b, size_t used)
 	b->rxn -= used;
 }
 
+/* Drop n received bytes that are no reply: counted, and the line is no longer clean. */
+static void discard(struct amb_bus *b, size_t n)
+{
+	if (n > b->rxn)
+		n = b->rxn;
+	b->totals.garbage_bytes += n;
+	consume(b, n);
+	b->stale = 1;
+}
+
 /*
  * Where a reply's time starts: once the frame has left the wire. A
  * transport's write may return as soon as the driver has the bytes (termios,
@@ -527,8 +546,7 @@ static int drop_echo(struct amb_bus *b, size_t len)
 	}
 	b->totals.echo_faults++;
 	fault(b, -1, AMB_FAULT_ECHO, (uint32_t)same);
-	b->totals.garbage_bytes += b->rxn < len ? b->rxn : len;
-	consume(b, len);
+	discard(b, len);
 	errno = AMB_EECHO;
 	return -1;
 }
@@ -544,10 +562,13 @@ static int send_frame(struct amb_bus *b, int len)
 		return -1;
 	}
 	/* a new transaction: whatever is still around belongs to an old one */
-	if (b->ops->flush(b->link))
-		return link_failed(b, errno);
-	b->totals.garbage_bytes += b->rxn;
-	b->rxn = 0;
+	if (b->stale || b->rxn) {
+		if (b->ops->flush(b->link))
+			return link_failed(b, errno);
+		discard(b, b->rxn);
+		b->stale = 0;
+		b->totals.flushes++;
+	}
 	line_start = b->ops->now_us(b->link);
 	if (line_start < b->line_free_us)
 		line_start = b->line_free_us;
@@ -582,8 +603,7 @@ static int recv_status(struct amb_bus *b, int expect_id, size_t expect_bytes, ui
 				return 0;
 			}
 			if (err == AMB_ETRUNC || err == AMB_EHEADER) {
-				b->totals.garbage_bytes += used;
-				consume(b, used);
+				discard(b, used);
 				break;
 			}
 			if (err == AMB_ECRC || err == AMB_ELENGTH) {
@@ -597,18 +617,17 @@ static int recv_status(struct amb_bus *b, int expect_id, size_t expect_bytes, ui
 				}
 			} else if (err == AMB_EID || err == AMB_EINSTR)
 				fault(b, b->pkt.id, AMB_FAULT_UNEXPECTED, b->pkt.id);
-			b->totals.garbage_bytes += used ? used : 1;
-			consume(b, used ? used : 1);
+			discard(b, used ? used : 1);
 		}
 		now = b->ops->now_us(b->link);
 		if (now >= deadline_us) {
+			b->stale = 1;
 			errno = AMB_ETIMEOUT;
 			return -1;
 		}
 		if (b->rxn >= sizeof b->rx) {
 			/* a buffer of noise: keep the newest half */
-			b->totals.garbage_bytes += sizeof b->rx / 2;
-			consume(b, sizeof b->rx / 2);
+			discard(b, sizeof b->rx / 2);
 		}
 		want = expect_bytes > b->rxn ? expect_bytes - b->rxn : 1;
 		if (want > sizeof b->rx - b->rxn)

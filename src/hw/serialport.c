@@ -167,14 +167,17 @@ static void *serial_open(const char *port, uint32_t baud, void *arg, int flags)
 
 /*
  * A write's budget is its bytes on the wire plus the link's margin; one that
- * cannot go out by then (a stuck adapter) fails with ETIMEDOUT instead of
- * stalling the control loop.
+ * cannot be handed over by then (a stuck adapter whose buffer is full) fails
+ * with ETIMEDOUT instead of stalling the control loop. It does not wait for
+ * the output queue to drain: the bus counts the reply's time from the
+ * frame's wire time (reply_from_us() in bus.c), and a USB adapter's queue
+ * empties when its buffer has the bytes, not when the wire does, so the
+ * wait would only add a poll's latency to every frame.
  */
 static ssize_t serial_write(void *priv, const uint8_t *buf, size_t n)
 {
 	struct serial *s = priv;
 	uint64_t budget = (uint64_t)n * 10u * 1000000u / (s->baud ? s->baud : 1) + s->margin_us;
-	uint64_t deadline = amb_mono_us() + budget;
 	unsigned ms = (unsigned)(budget / 1000 + 1);
 	enum sp_return rc = sp_blocking_write(s->port, buf, n, ms);
 	if (rc < 0)
@@ -183,23 +186,7 @@ static ssize_t serial_write(void *priv, const uint8_t *buf, size_t n)
 		errno = ETIMEDOUT;
 		return -1;
 	}
-	/*
-	 * Half duplex: the adapter must have sent it before the servo can
-	 * answer. Wait for the output queue to empty, but only until the
-	 * deadline (tcdrain has none).
-	 */
-	for (;;) {
-		rc = sp_output_waiting(s->port);
-		if (rc < 0)
-			return fail(rc);
-		if (rc == 0)
-			return (ssize_t)n;
-		if (amb_mono_us() >= deadline) {
-			errno = ETIMEDOUT;
-			return -1;
-		}
-		usleep(50);
-	}
+	return (ssize_t)n;
 }
 
 static uint32_t serial_link_margin_us(void *priv)
