@@ -526,13 +526,11 @@ static int bench_real(struct bench_report *r, double run_s)
 {
 	static const uint32_t bauds[] = {57600, 1000000, 4000000};
 	double load[1] = {0};
-	struct bench_sched saved;
 	int rc = 0;
 	if (getloadavg(load, 1) == 1)
 		bench_add(r, "bus_real_load_average", load[0], "",
 			  "bus: the machine's load average (1 min) before the real runs");
-	bench_add(r, "bus_real_host_realtime", bench_realtime(&saved), "",
-		  "bus: the host ran SCHED_FIFO, as 'ambler run' does (1 yes)");
+
 	for (size_t k = 0; k < sizeof bauds / sizeof bauds[0]; k++) {
 		struct bench_cycles c, plain;
 		double cpu = 0, cpu_plain = 0, ceiling = 0;
@@ -584,7 +582,6 @@ static int bench_real(struct bench_report *r, double run_s)
 		bench_add(r, key, rt && rt_plain, "",
 			  "bus: the chain's process ran SCHED_FIFO (1 yes)");
 	}
-	bench_realtime_end(&saved);
 	return rc;
 }
 
