@@ -366,6 +366,46 @@ static void test_jitter(void **state)
 	amb_recording_release(&r);
 }
 
+/*
+ * A reload (SIGHUP to a service playing a show) takes the recover section's
+ * new numbers at once: started with 10 tries, reloaded with 2, a servo that
+ * never comes back is given up on after 2, and the run says what it took.
+ */
+static void test_reload_retunes(void **state)
+{
+	char puppet[400], changed[400], rec[400], errfile[400], *text, *at, *err;
+	int rc;
+	(void)state;
+	TU_NEED_MOTIONS();
+	exhibit(puppet, sizeof puppet, "retune.yaml", "hold",
+		"  enabled: true\n  first_wait_s: 0.3\n  longest_wait_s: 0.3\n  jitter: 0\n"
+		"  tries: 10\n");
+	text = tu_read_file(puppet, NULL);
+	at = strstr(text, "  tries: 10\n");
+	assert_non_null(at);
+	memcpy(at, "  tries:  2\n", 12);
+	snprintf(changed, sizeof changed, "%s/retune2.yaml", dir);
+	tu_write_file(changed, text);
+	free(text);
+	snprintf(rec, sizeof rec, "%s/retune.csv", dir);
+	snprintf(errfile, sizeof errfile, "%s/retune.err", dir);
+	rc = tu_run(NULL, NULL,
+		    "rec=%s; setsid %s run %s --show demo --bus sim --priority 0 --duration 30 "
+		    "--record %s --sim-fault 5:noreply@3s </dev/null >/dev/null 2>%s & p=$!; "
+		    "i=0; while [ \"$(wc -l <\"$rec\" 2>/dev/null || echo 0)\" -lt 100 ] && "
+		    "[ $i -lt 400 ]; do sleep 0.05; i=$((i+1)); done; "
+		    "cp %s %s; kill -HUP $p; wait $p",
+		    rec, AMBLER_TEST_BINARY, puppet, rec, errfile, changed, puppet);
+	err = tu_read_file(errfile, NULL);
+	assert_non_null(err);
+	if (rc != 4 ||
+	    !strstr(err, "reload: recover now: waits 0.3..0.3 s, jitter 0, 2 tries, give up "
+			 "after 0 s (no limit), reboot off") ||
+	    !strstr(err, "recover: gave up after 2 tries"))
+		fail_msg("exit %d:\n%s", rc, err);
+	free(err);
+}
+
 /* Without a recover section a fault holds for good, as ever: no tries, exit 4. */
 static void test_off_by_default(void **state)
 {
@@ -420,6 +460,7 @@ int main(void)
 	    cmocka_unit_test(test_latched_error),
 	    cmocka_unit_test(test_power_cycled_servo_rest_policy),
 	    cmocka_unit_test(test_jitter),
+	    cmocka_unit_test(test_reload_retunes),
 	    cmocka_unit_test(test_off_by_default),
 	    cmocka_unit_test(test_bad_keys),
 	};

@@ -654,7 +654,8 @@ static char *replaced(const char *text, const char *from, const char *to)
 }
 
 /*
- * A reload whose file also changes the rate, the baud and a calibration: the
+ * A reload whose file also changes the rate, the baud, a calibration and the
+ * gpio section: the
  * shows are taken, and the run says those need a restart (message, event);
  * the loop's rate stays what it was.
  */
@@ -664,7 +665,7 @@ static void reload_names_what_needs_a_restart(void **state)
 	    "shows:\n  s:\n    loops: forever\n    transition: 0.5\n    steps:\n"
 	    "      - { name: a, preset: walk, duration: 1.5 }\n"
 	    "      - { name: b, preset: trot, duration: 1.5 }\n";
-	char path[600], changed[600], rec[400], errfile[400], *err, *ev, *text, *t1, *t2, *t3;
+	char path[600], changed[600], rec[400], errfile[400], *err, *ev, *text, *t1, *t2, *t3, *t4;
 	struct amb_recording r;
 	struct amb_diag d = {0};
 	(void)state;
@@ -675,7 +676,12 @@ static void reload_names_what_needs_a_restart(void **state)
 	t2 = replaced(t1, "baud: 1000000", "baud: 57600");
 	t3 = replaced(t2, "[-110, 811]", "[-110, 815]");
 	snprintf(changed, sizeof changed, "%s/svc-r2.yaml", dir);
-	tu_write_file(changed, t3);
+	/* and an e-stop line, which is requested at the start only */
+	t4 = malloc(strlen(t3) + 64);
+	assert_non_null(t4);
+	sprintf(t4, "%sgpio:\n  estop: { chip: gpiochip0, line: 17 }\n", t3);
+	tu_write_file(changed, t4);
+	free(t4);
 	free(text);
 	free(t1);
 	free(t2);
@@ -692,7 +698,7 @@ static void reload_names_what_needs_a_restart(void **state)
 	err = tu_read_file(errfile, NULL);
 	assert_non_null(err);
 	if (!strstr(err, "is valid: it takes effect at the next step") ||
-	    !strstr(err, "also changes the bus, calibration, rates: not taken, they need a "
+	    !strstr(err, "also changes the bus, calibration, rates, gpio: not taken, they need a "
 			 "restart of the run"))
 		fail_msg("no restart named:\n%s", err);
 	free(err);

@@ -360,7 +360,7 @@ static void drain(struct run *r)
 /* A reload's outcome, from the reloader thread: the new shows to the player, or why not. */
 static void reload_take(struct run *r)
 {
-	char line[PRINTER_LINE];
+	char line[PRINTER_LINE], retuned[160];
 	if (reload_signals != r->reload_seen) {
 		r->reload_seen = reload_signals;
 		if (!r->player) {
@@ -379,8 +379,16 @@ static void reload_take(struct run *r)
 		snprintf(line, sizeof line, "reload: %s is valid: it takes effect at the next step",
 			 r->puppet_path);
 		amb_loop_note(r->loop, -1, -1, AMB_EV_SHOW, -2, "reload accepted");
+		run_recover_retune(r, &r->reload_recover, retuned, sizeof retuned);
+		if (retuned[0]) {
+			char msg[PRINTER_LINE];
+			snprintf(msg, sizeof msg, "reload: recover now: %s", retuned);
+			amb_loop_note(r->loop, -1, -1, AMB_EV_SHOW, -5, "recover retuned");
+			if (!r->quiet)
+				printer_message(&r->printer, msg);
+		}
 		if (r->reload_restart[0]) {
-			char msg[PRINTER_LINE], detail[128]; /* the ring keeps what fits */
+			char msg[PRINTER_LINE], detail[160]; /* the ring keeps what fits */
 			snprintf(msg, sizeof msg, "reload: %s also changes the %s: not taken, "
 				 "they need a restart of the run", r->puppet_path, r->reload_restart);
 			snprintf(detail, sizeof detail, "restart needed: %s", r->reload_restart);
@@ -679,8 +687,10 @@ static void reload_read(struct run *r)
 		amb_problem_add(pr, d.file, d.line, 0, "%s", d.msg);
 	else
 		r->reload_set = show_load(r->puppet_path, p, r->g.synth, r->base, pr);
-	if (r->reload_set)
+	if (r->reload_set) {
 		run_reload_needs_restart(&r->rs.puppet, p, r->reload_restart, sizeof r->reload_restart);
+		r->reload_recover = p->recover;
+	}
 	if (r->reload_set && !amb_show_find(r->reload_set, r->show_name)) {
 		amb_problem_add(pr, r->puppet_path, 0, 0, "no show '%s' any more", r->show_name);
 		free(r->reload_set);

@@ -53,6 +53,28 @@ int run_recover_init(struct run *r, int service)
 	return rc->servos;
 }
 
+void run_recover_retune(struct run *r, const struct amb_recover *pr, char *out, size_t cap)
+{
+	struct run_recover *rc = &r->rc;
+	out[0] = '\0';
+	if (!rc->servos)
+		return; /* off at the start: recover.enabled is named as needing a restart */
+	if (rc->first_s == pr->first_wait_s && rc->longest_s == pr->longest_wait_s &&
+	    rc->jitter == pr->jitter && rc->tries_max == pr->tries &&
+	    rc->give_up_after_s == pr->give_up_after_s && rc->reboot == pr->reboot)
+		return;
+	rc->first_s = pr->first_wait_s;
+	rc->longest_s = pr->longest_wait_s;
+	rc->jitter = pr->jitter;
+	rc->tries_max = pr->tries;
+	rc->give_up_after_s = pr->give_up_after_s;
+	rc->reboot = pr->reboot;
+	snprintf(out, cap, "waits %g..%g s, jitter %g, %d tries%s, give up after %g s%s, reboot %s",
+		 rc->first_s, rc->longest_s, rc->jitter, rc->tries_max,
+		 rc->tries_max ? "" : " (no limit)", rc->give_up_after_s,
+		 rc->give_up_after_s > 0 ? "" : " (no limit)", rc->reboot ? "on" : "off");
+}
+
 /* A uniform number in [-1, 1) (xorshift64*). */
 static double dice(struct run_recover *rc)
 {

@@ -1,11 +1,13 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * ambler run, a reload: what of the new puppet file only a new run can take.
- * A reload swaps the shows and presets; the bus, the servos, their
- * calibration and the rates were set up at the start (the port opened, the
- * control tables written, the loop's period fixed), so a change to them is
- * named, not silently dropped. Line numbers are not compared: a comment
- * added above a servo changes nothing.
+ * A reload swaps the shows and presets and takes the recover section's
+ * waits and tries (run_recover_retune()); the bus, the servos, their
+ * calibration, the rates, the GPIO lines and whether faults are recovered
+ * at all were set up at the start (the port opened, the control tables
+ * written, the loop's period fixed, the lines requested), so a change to
+ * them is named, not silently dropped. Line numbers are not compared: a
+ * comment added above a servo changes nothing.
  */
 #include "run.h"
 
@@ -52,11 +54,27 @@ static int servo_differs(const struct amb_puppet_servo *a, const struct amb_pupp
 	return 0;
 }
 
+static int gpio_line_differs(const struct amb_puppet_gpio_line *a,
+			     const struct amb_puppet_gpio_line *b)
+{
+	return !a->line != !b->line || strcmp(a->chip, b->chip) || strcmp(a->name, b->name) ||
+	       a->offset != b->offset || a->active_low != b->active_low || a->bias != b->bias;
+}
+
+static int gpio_differs(const struct amb_puppet *a, const struct amb_puppet *b)
+{
+	return !a->gpio.line != !b->gpio.line || a->gpio.debounce_s != b->gpio.debounce_s ||
+	       gpio_line_differs(&a->gpio.estop, &b->gpio.estop) ||
+	       gpio_line_differs(&a->gpio.start, &b->gpio.start) ||
+	       gpio_line_differs(&a->gpio.relay, &b->gpio.relay) ||
+	       gpio_line_differs(&a->gpio.led, &b->gpio.led);
+}
+
 void run_reload_needs_restart(const struct amb_puppet *was, const struct amb_puppet *now, char *out,
 			      size_t cap)
 {
 	int servos = was->n_servos != now->n_servos, calib = 0, rest = 0;
-	const char *part[6];
+	const char *part[8];
 	int n = 0;
 	size_t o = 0;
 	for (int i = 0; i < was->n_servos && i < now->n_servos; i++) {
@@ -82,6 +100,10 @@ void run_reload_needs_restart(const struct amb_puppet *was, const struct amb_pup
 	    !was->osc.line != !now->osc.line ||
 	    memcmp(&was->osc.port, &now->osc.port, sizeof now->osc - sizeof now->osc.line))
 		part[n++] = "ros2 and osc";
+	if (gpio_differs(was, now))
+		part[n++] = "gpio";
+	if (was->recover.enabled != now->recover.enabled)
+		part[n++] = "recover.enabled";
 	out[0] = '\0';
 	for (int i = 0; i < n && o + 1 < cap; i++)
 		o += (size_t)snprintf(out + o, cap - o, "%s%s", i ? ", " : "", part[i]);

@@ -209,7 +209,8 @@ struct run {
 	sig_atomic_t reload_seen;
 	struct amb_show_set *reload_set; /* valid: handed to the player */
 	struct amb_problems reload_problems;
-	char reload_restart[96]; /* what of a valid reload needs a new run: "bus, rates" */
+	char reload_restart[128]; /* what of a valid reload needs a new run: "bus, rates" */
+	struct amb_recover reload_recover; /* a valid reload's recover section */
 	/* the adapter went away (found again by run_recover, with bus.reconnect) */
 	int port_lost;
 	int read_every; /* the run's, for the set-up run again */
@@ -241,6 +242,13 @@ void run_ros2_poll(struct run *r, double t);
 int run_recover_init(struct run *r, int service);
 /* Every cycle, in the hook: notice faults, wait, try, resume; stopping: no more tries. */
 void run_recover(struct run *r, struct amb_loop *l, double t, int stopping);
+/*
+ * A reload's recover section: its waits, jitter, tries, time limit and
+ * reboot are taken at once (a recovery under way goes on with them);
+ * whether faults are recovered at all needs a restart. What changed goes to
+ * out ("" : nothing).
+ */
+void run_recover_retune(struct run *r, const struct amb_recover *pr, char *out, size_t cap);
 /* The run's exit code for faults faults: 0 when every one was recovered. */
 int run_recover_exit(const struct run *r, unsigned long faults);
 /* The keys waiting on the terminal. */
