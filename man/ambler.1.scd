@@ -606,7 +606,8 @@ plugs it in again on a new pty, whose path is the next line of output.
 
 What the run of _PUPPET_ (an *ambler run*, e.g. the service
 *ambler@NAME*) is doing, from the status file it keeps: the show and its
-step, state, uptime, gait time, rate, faults, clamps and missed reads, and
+step, state, what holds the puppet (the e-stop, a recovery's next try, a
+lost adapter), uptime, gait time, rate, faults, clamps and missed reads, and
 per servo the last temperature read (when the puppet reads health), errors
 and missed reads. It looks in $RUNTIME\_DIRECTORY, $XDG\_RUNTIME\_DIR/ambler,
 /run/ambler/_NAME_ (the service ambler@_NAME_, _NAME_ the puppet file's

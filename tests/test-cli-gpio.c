@@ -393,6 +393,35 @@ static void led_shows_what_the_run_does(void **state)
 }
 
 /* On a terminal the s key is the start button. */
+/*
+ * The status line says what holds the puppet: the e-stop tripped, then
+ * released and waiting for a start; and once started, nothing.
+ */
+static void status_line_says_the_estop(void **state)
+{
+	char *out = NULL, *tail;
+	const char *trip, *released;
+	(void)state;
+	TU_NEED_MOTIONS();
+	/* on a terminal, where the status line is redrawn ten times a second */
+	assert_int_equal(tu_run(&out, NULL,
+				"timeout 60 script -qfec \"%s run %s --bus sim --priority 0 "
+				"--preset trot --duration 6 --sim-gpio estop:trip@1s "
+				"--sim-gpio estop:release@2s --sim-gpio start:press@3s\" /dev/null "
+				"</dev/null",
+				AMBLER_TEST_BINARY, exhibit),
+			 0);
+	trip = strstr(out, "[e-stop tripped]");
+	released = strstr(out, "[e-stop released, waiting for a start]");
+	if (!trip || !released || released < trip)
+		fail_msg("no e-stop on the status line:\n%s", out);
+	/* the last status lines, after the start, say nothing holds it */
+	tail = strstr(out, "done ");
+	assert_non_null(tail);
+	assert_null(strstr(tail, "[e-stop"));
+	free(out);
+}
+
 static void s_key_starts_after_the_estop(void **state)
 {
 	char rec[400], events[450], *out = NULL, *ev;
@@ -585,6 +614,7 @@ int main(void)
 	    cmocka_unit_test(relay_only_while_the_bus_answers),
 	    cmocka_unit_test(relay_off_on_a_signal),
 	    cmocka_unit_test(led_shows_what_the_run_does),
+	    cmocka_unit_test(status_line_says_the_estop),
 	    cmocka_unit_test(s_key_starts_after_the_estop),
 	    cmocka_unit_test(config_errors_name_their_line),
 	    cmocka_unit_test(sim_gpio_usage_errors),

@@ -195,7 +195,7 @@ static void test_servo_comes_back(void **state)
  */
 static void test_servo_never_back(void **state)
 {
-	char puppet[400], rec[400], *err = NULL, *out = NULL;
+	char puppet[400], rec[400], status[500], *err = NULL, *out = NULL;
 	struct amb_recording r;
 	int gave_up;
 	(void)state;
@@ -203,11 +203,19 @@ static void test_servo_never_back(void **state)
 	exhibit(puppet, sizeof puppet, "never.yaml", "hold",
 		"  first_wait_s: 0.5\n  longest_wait_s: 1\n  jitter: 0\n  tries: 3\n");
 	snprintf(rec, sizeof rec, "%s/never.csv", dir);
-	assert_int_equal(run_show(puppet, rec, 60, "--sim-fault 5:noreply@3s", &err), 4);
+	snprintf(status, sizeof status, "--sim-fault 5:noreply@3s --status-file %s/never.status", dir);
+	assert_int_equal(run_show(puppet, rec, 60, status, &err), 4);
 	if (!strstr(err, "recover: gave up after 3 tries in 2.5 s: servo 5 (lh.hip) still silent; the run ends") ||
 	    !strstr(err, "1 faults (gave up)"))
 		fail_msg("%s", err);
 	free(err);
+	/* the status file's last word says so too */
+	assert_int_equal(tu_run(&out, NULL, "%s status --status-file %s/never.status %s",
+				AMBLER_TEST_BINARY, dir, puppet), 1);
+	if (!strstr(out, "held:   recover: gave up after 3 tries"))
+		fail_msg("%s", out);
+	free(out);
+	out = NULL;
 	load(rec, &r);
 	assert_int_equal(count(&r, AMB_EV_RECOVER_TRY), 3);
 	assert_int_equal(count(&r, AMB_EV_RECOVERED), 0);

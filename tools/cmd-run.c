@@ -301,6 +301,7 @@ static unsigned long missed_reads(const struct amb_puppet *p, const struct amb_l
 
 static void format_status(struct run *r, const struct amb_loop_status *st)
 {
+	char condition[RUN_CONDITION_MAX];
 	struct amb_synth *s = r->g.synth;
 	int w = amb_synth_param_find(s, "weight"), a = amb_synth_param_find(s, "age");
 	const struct amb_puppet *p = &r->rs.puppet;
@@ -326,6 +327,10 @@ static void format_status(struct run *r, const struct amb_loop_status *st)
 			snprintf(r->status + n, sizeof r->status - (size_t)n, "%.1f s%s",
 				 ss.to_next_s, ss.pending ? " (reload pending)" : "");
 	}
+	run_condition(r, r->hook_t, condition, sizeof condition);
+	n = (int)strlen(r->status);
+	if (condition[0] && (size_t)n < sizeof r->status)
+		snprintf(r->status + n, sizeof r->status - (size_t)n, "  [%s]", condition);
 }
 
 /* Events: into the recording; faults also to the log, as they happen. */
@@ -420,6 +425,7 @@ static int hook(void *ctx, struct amb_loop *l, double t)
 {
 	struct run *r = ctx;
 	struct amb_loop_status st;
+	r->hook_t = t;
 	run_gpio_cycle(r, l, t); /* the e-stop first: nothing may hold it up */
 	drain(r); /* the cycle's faults told before what recover makes of them */
 	run_recover(r, l, t, stop_signal || r->show_over);
@@ -462,7 +468,7 @@ static int hook(void *ctx, struct amb_loop *l, double t)
 		if (printer_status(&r->printer, r->status))
 			r->shown = t;
 	}
-	service_cycle(r, &st);
+	service_cycle(r, &st, t);
 	return 0;
 }
 

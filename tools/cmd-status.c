@@ -47,7 +47,7 @@ struct status_servo {
 
 struct status {
 	long pid;
-	char puppet[PATH_MAX], state[32], show[64], step[64];
+	char puppet[PATH_MAX], state[32], show[64], step[64], condition[96];
 	double started, updated, gait_t, rate_hz;
 	unsigned long cycles, faults, clamps, missed;
 	int exit_code, have_exit;
@@ -126,6 +126,8 @@ static int parse_line(struct status *st, char *line)
 		return text(v, st->show, sizeof st->show);
 	if (IS("step"))
 		return text(v, st->step, sizeof st->step);
+	if (IS("condition"))
+		return text(v, st->condition, sizeof st->condition);
 	if (IS("gait_t"))
 		return num_d(v, &st->gait_t);
 	if (IS("rate_hz"))
@@ -261,6 +263,11 @@ static void print_json(const struct status *st, const char *path, const char *wh
 		cli_json_string(st->step);
 	else
 		printf("null");
+	printf(", \"held\": ");
+	if (st->condition[0] && strcmp(st->condition, "-"))
+		cli_json_string(st->condition);
+	else
+		printf("null");
 	printf(", \"started\": %.3f, \"updated\": %.3f, \"uptime_s\": %.1f", st->started,
 	       st->updated, (*why ? st->updated : now) - st->started);
 	printf(", \"gait_t_s\": %.3f, \"cycles\": %lu, \"rate_hz\": %.1f, \"faults\": %lu, "
@@ -307,6 +314,8 @@ static void print_text(const struct status *st, const char *why, double now)
 	       st->cycles);
 	if (strcmp(st->show, "-"))
 		printf("show:   %s, step %s\n", st->show, st->step);
+	if (st->condition[0] && strcmp(st->condition, "-"))
+		printf("held:   %s\n", st->condition);
 	printf("faults: %lu, clamps %lu, missed reads %lu\n", st->faults, st->clamps, st->missed);
 	if (!st->n_servos)
 		return;

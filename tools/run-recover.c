@@ -325,6 +325,28 @@ void run_recover(struct run *r, struct amb_loop *l, double t, int stopping)
 		try_once(r, l, t);
 }
 
+void run_condition(const struct run *r, double t, char *out, size_t cap)
+{
+	const struct run_recover *rc = &r->rc;
+	const char *lost = r->port_lost ? "adapter lost" : "";
+	const char *sep = r->port_lost ? ", " : "";
+	if (r->gpio.tripped)
+		snprintf(out, cap, "%s", r->gpio.released ? "e-stop released, waiting for a start"
+							  : "e-stop tripped");
+	else if (r->gpio.resuming)
+		snprintf(out, cap, "starting after the e-stop");
+	else if (rc->phase == RECOVER_WAITING)
+		snprintf(out, cap, "%s%srecover: try %d in %.1f s", lost, sep, rc->tries + 1,
+			 rc->at > t ? rc->at - t : 0.0);
+	else if (rc->phase == RECOVER_RESUMING)
+		snprintf(out, cap, "recover: resuming (try %d)", rc->tries);
+	else if (rc->phase == RECOVER_GAVE_UP)
+		snprintf(out, cap, "%s%srecover: gave up after %d tr%s", lost, sep, rc->tries,
+			 rc->tries == 1 ? "y" : "ies");
+	else
+		snprintf(out, cap, "%s", lost);
+}
+
 int run_recover_exit(const struct run *r, unsigned long faults)
 {
 	const struct run_recover *rc = &r->rc;

@@ -75,8 +75,9 @@ void service_reloaded(struct run *r)
 	atomic_fetch_add(&r->svc.reloads_done, 1);
 }
 
-void service_cycle(struct run *r, const struct amb_loop_status *st)
+void service_cycle(struct run *r, const struct amb_loop_status *st, double t)
 {
+	char condition[RUN_CONDITION_MAX];
 	struct service *s = &r->svc;
 	struct service_view *w = &s->work;
 	const struct amb_puppet *p = &r->rs.puppet;
@@ -90,8 +91,11 @@ void service_cycle(struct run *r, const struct amb_loop_status *st)
 		for (int i = 0; i < p->n_servos; i++)
 			if (st->health_ok[i])
 				w->servo[i].temp_c = st->health[i].temp_c;
-	if (now - s->handed_ns < SERVICE_VIEW_NS && st->state == w->state)
+	run_condition(r, t, condition, sizeof condition);
+	if (now - s->handed_ns < SERVICE_VIEW_NS && st->state == w->state &&
+	    !strcmp(condition, w->condition))
 		return;
+	memcpy(w->condition, condition, sizeof condition);
 	w->state = st->state;
 	w->cycles = st->cycle;
 	w->faults = st->faults;
@@ -135,12 +139,13 @@ static const char *state_name(int state)
 /* The STATUS= text: the show and its step (or the preset's gait), the state, the faults. */
 static void status_text(const struct service_view *v, char *out, size_t size)
 {
+	const char *sep = v->condition[0] ? "; " : "";
 	if (v->show[0])
-		snprintf(out, size, "show %s: %s; %s, %lu faults, %lu missed reads", v->show,
-			 v->step, state_name(v->state), v->faults, v->missed);
+		snprintf(out, size, "show %s: %s; %s, %lu faults, %lu missed reads%s%s", v->show,
+			 v->step, state_name(v->state), v->faults, v->missed, sep, v->condition);
 	else
-		snprintf(out, size, "%s, %lu faults, %lu missed reads", state_name(v->state),
-			 v->faults, v->missed);
+		snprintf(out, size, "%s, %lu faults, %lu missed reads%s%s", state_name(v->state),
+			 v->faults, v->missed, sep, v->condition);
 }
 
 /* Replace the status file whole: a temporary file beside it, renamed over it. */
@@ -165,6 +170,7 @@ static void write_status_file(const struct run *r, const struct service_view *v,
 	if (stopped)
 		fprintf(f, "exit %d\n", s->exit_code);
 	fprintf(f, "show %s\nstep %s\n", v->show[0] ? v->show : "-", v->step[0] ? v->step : "-");
+	fprintf(f, "condition %s\n", v->condition[0] ? v->condition : "-");
 	fprintf(f, "gait_t %.3f\ncycles %lu\nrate_hz %.1f\nfaults %lu\nclamps %lu\nmissed %lu\n",
 		v->gait_t_s, v->cycles, v->rate_hz, v->faults, v->clamps, v->missed);
 	for (int i = 0; i < v->n_servos && i < p->n_servos; i++) {

@@ -33,7 +33,9 @@
  */
 #define PRINTER_MSGS 64
 /* The status line: its fixed text and numbers, the worst servo's label, the show and its step. */
-#define STATUS_MAX (200 + AMB_LABEL_MAX + 2 * AMB_NAME_MAX)
+/* run_condition()'s words, at most */
+#define RUN_CONDITION_MAX 80
+#define STATUS_MAX (200 + AMB_LABEL_MAX + 2 * AMB_NAME_MAX + RUN_CONDITION_MAX + 4)
 /* A fault message: time, servo id, kind, and the event's detail. */
 #define MESSAGE_MAX (64 + AMB_EVENT_DETAIL_MAX)
 #define PRINTER_LINE (STATUS_MAX > MESSAGE_MAX ? STATUS_MAX : MESSAGE_MAX)
@@ -80,6 +82,7 @@ struct service_view {
 	double gait_t_s, rate_hz;
 	char show[AMB_NAME_MAX], step[AMB_NAME_MAX + 16];
 	double to_next_s;
+	char condition[RUN_CONDITION_MAX]; /* run_condition(): "" or "e-stop tripped", ... */
 	int n_servos;
 	struct {
 		double temp_c; /* the last health read's; NAN: none yet */
@@ -114,7 +117,7 @@ struct run;
 /* Decide the status file and whether systemd listens; start the thread. Call before ask_realtime. */
 void service_start(struct run *r);
 /* The loop's cycle: its time, and now and then the view. */
-void service_cycle(struct run *r, const struct amb_loop_status *st);
+void service_cycle(struct run *r, const struct amb_loop_status *st, double t);
 /* An event of the loop's ring: a servo's errors are counted. */
 void service_event(struct run *r, const struct amb_event *ev);
 /* A reload asked for (RELOADING=1) and its outcome (READY=1 again). */
@@ -200,6 +203,7 @@ struct run {
 	int start_at_given, sim_clock_given;
 	int64_t start_at_ns, sim_clock_ns;
 	double loop_t;	  /* --no-realtime: this cycle's time */
+	double hook_t;	  /* the loop's time at the last hook */
 	double sync_rate; /* --start-at: show seconds per second of the run */
 	/* reload (SIGHUP of a service): read and checked on its own thread */
 	const char *puppet_path;
@@ -249,6 +253,12 @@ void run_recover(struct run *r, struct amb_loop *l, double t, int stopping);
  * out ("" : nothing).
  */
 void run_recover_retune(struct run *r, const struct amb_recover *pr, char *out, size_t cap);
+/*
+ * What holds the puppet at time t, in words, for the status line, STATUS=
+ * and the status file: "e-stop tripped", "e-stop released, waiting for a
+ * start", "recover: try 2 in 1.5 s", "adapter lost", ...; "" when nothing.
+ */
+void run_condition(const struct run *r, double t, char *out, size_t cap);
 /* The run's exit code for faults faults: 0 when every one was recovered. */
 int run_recover_exit(const struct run *r, unsigned long faults);
 /* The keys waiting on the terminal. */
