@@ -381,7 +381,7 @@ static void test_jitter(void **state)
  */
 static void test_reload_retunes(void **state)
 {
-	char puppet[400], changed[400], rec[400], errfile[400], *text, *at, *err;
+	char puppet[400], changed[400], rec[400], errfile[400], *text, *retuned, *err;
 	int rc;
 	(void)state;
 	TU_NEED_MOTIONS();
@@ -389,21 +389,17 @@ static void test_reload_retunes(void **state)
 		"  enabled: true\n  first_wait_s: 0.3\n  longest_wait_s: 0.3\n  jitter: 0\n"
 		"  tries: 10\n");
 	text = tu_read_file(puppet, NULL);
-	at = strstr(text, "  tries: 10\n");
-	assert_non_null(at);
-	memcpy(at, "  tries:  2\n", 12);
+	retuned = tu_replaced(text, "  tries: 10\n", "  tries: 2\n");
 	snprintf(changed, sizeof changed, "%s/retune2.yaml", dir);
-	tu_write_file(changed, text);
+	tu_write_file(changed, retuned);
 	free(text);
+	free(retuned);
 	snprintf(rec, sizeof rec, "%s/retune.csv", dir);
 	snprintf(errfile, sizeof errfile, "%s/retune.err", dir);
-	rc = tu_run(NULL, NULL,
-		    "rec=%s; setsid %s run %s --show demo --bus sim --priority 0 --duration 30 "
-		    "--record %s --sim-fault 5:noreply@3s </dev/null >/dev/null 2>%s & p=$!; "
-		    "i=0; while [ \"$(wc -l <\"$rec\" 2>/dev/null || echo 0)\" -lt 100 ] && "
-		    "[ $i -lt 400 ]; do sleep 0.05; i=$((i+1)); done; "
-		    "cp %s %s; kill -HUP $p; wait $p",
-		    rec, AMBLER_TEST_BINARY, puppet, rec, errfile, changed, puppet);
+	rc = tu_run_reloaded(puppet,
+			     "--show demo --bus sim --priority 0 --duration 30 "
+			     "--sim-fault 5:noreply@3s",
+			     rec, errfile, changed, "");
 	err = tu_read_file(errfile, NULL);
 	assert_non_null(err);
 	if (rc != 4 ||

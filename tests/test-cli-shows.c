@@ -639,20 +639,6 @@ static void sighup_reloads_a_service(void **state)
 	free(ev);
 }
 
-/* text with the first from replaced by to (which must be there) */
-static char *replaced(const char *text, const char *from, const char *to)
-{
-	const char *at = strstr(text, from);
-	char *out;
-	size_t n;
-	assert_non_null(at);
-	n = strlen(text) - strlen(from) + strlen(to) + 1;
-	out = malloc(n);
-	assert_non_null(out);
-	snprintf(out, n, "%.*s%s%s", (int)(at - text), text, to, at + strlen(from));
-	return out;
-}
-
 /*
  * A reload whose file also changes the rate, the baud, a calibration and the
  * gpio section: the
@@ -672,9 +658,9 @@ static void reload_names_what_needs_a_restart(void **state)
 	horse_plus("svc-r.yaml", show, path, sizeof path);
 	text = tu_read_file(path, NULL);
 	/* a comment line moves every servo's line: no change by itself */
-	t1 = replaced(text, "rate_hz: 100", "# faster\nrate_hz: 50");
-	t2 = replaced(t1, "baud: 1000000", "baud: 57600");
-	t3 = replaced(t2, "[-110, 811]", "[-110, 815]");
+	t1 = tu_replaced(text, "rate_hz: 100", "# faster\nrate_hz: 50");
+	t2 = tu_replaced(t1, "baud: 1000000", "baud: 57600");
+	t3 = tu_replaced(t2, "[-110, 811]", "[-110, 815]");
 	snprintf(changed, sizeof changed, "%s/svc-r2.yaml", dir);
 	/* and an e-stop line, which is requested at the start only */
 	t4 = malloc(strlen(t3) + 64);
@@ -688,13 +674,8 @@ static void reload_names_what_needs_a_restart(void **state)
 	free(t3);
 	snprintf(rec, sizeof rec, "%s/svc-r.csv", dir);
 	snprintf(errfile, sizeof errfile, "%s/svc-r.err", dir);
-	tu_run(NULL, NULL,
-	       "rec=%s; n=100; setsid %s run %s --show s --priority 0 --record %s </dev/null "
-	       ">/dev/null 2>%s & p=$!; "
-	       "i=0; while [ \"$(wc -l <\"$rec\" 2>/dev/null || echo 0)\" -lt $n ] && [ $i -lt 400 ]; "
-	       "do sleep 0.05; i=$((i+1)); done; "
-	       "cp %s %s; kill -HUP $p; sleep 3; kill -TERM $p; wait $p",
-	       rec, AMBLER_TEST_BINARY, path, rec, errfile, changed, path);
+	tu_run_reloaded(path, "--show s --priority 0", rec, errfile, changed,
+			"sleep 3; kill -TERM $p;");
 	err = tu_read_file(errfile, NULL);
 	assert_non_null(err);
 	if (!strstr(err, "is valid: it takes effect at the next step") ||

@@ -231,3 +231,28 @@ void tu_check_against_golden(const char *recording, const char *puppet)
 	free(out);
 	free(err);
 }
+
+char *tu_replaced(const char *text, const char *from, const char *to)
+{
+	const char *at = strstr(text, from);
+	char *out;
+	size_t n;
+	if (!at)
+		fail_msg("'%s' is not in the text to change", from);
+	n = strlen(text) - strlen(from) + strlen(to) + 1;
+	out = malloc(n);
+	assert_non_null(out);
+	snprintf(out, n, "%.*s%s%s", (int)(at - text), text, to, at + strlen(from));
+	return out;
+}
+
+int tu_run_reloaded(const char *puppet, const char *args, const char *rec, const char *errfile,
+		    const char *changed, const char *after)
+{
+	return tu_run(NULL, NULL,
+		      "rec=%s; setsid %s run %s %s --record %s </dev/null >/dev/null 2>%s & p=$!; "
+		      "i=0; while [ \"$(wc -l <\"$rec\" 2>/dev/null || echo 0)\" -lt 100 ] && "
+		      "[ $i -lt 400 ]; do sleep 0.05; i=$((i+1)); done; "
+		      "cp %s %s; kill -HUP $p; %s wait $p",
+		      rec, AMBLER_TEST_BINARY, puppet, args, rec, errfile, changed, puppet, after);
+}

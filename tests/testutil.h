@@ -16,6 +16,16 @@ char *tu_read_file(const char *path, size_t *len);
 /* Write a whole file; fails the test on error. */
 void tu_write_file(const char *path, const char *text);
 /*
+ * `ambler run PUPPET ARGS --record REC` as a service (setsid, no terminal),
+ * its stderr into errfile; once REC has 100 rows, the puppet file is
+ * replaced by changed and the run gets SIGHUP; then the shell runs after
+ * ("": nothing) and waits for the run. Returns the run's exit status.
+ */
+int tu_run_reloaded(const char *puppet, const char *args, const char *rec, const char *errfile,
+		    const char *changed, const char *after);
+/* text with the first from replaced by to (which must be there; fails the test if not); free it. */
+char *tu_replaced(const char *text, const char *from, const char *to);
+/*
  * Run a shell command (printf-style) and capture its standard output
  * (caller frees *out; out may be NULL). Returns the exit status, or -1.
  * stderr is captured into *err when err is not NULL.

@@ -28,6 +28,17 @@
 
 enum { RECOVER_IDLE, RECOVER_WAITING, RECOVER_RESUMING, RECOVER_GAVE_UP };
 
+/* The recover section's waits, tries and limits. */
+static void take_numbers(struct run_recover *rc, const struct amb_recover *pr)
+{
+	rc->first_s = pr->first_wait_s;
+	rc->longest_s = pr->longest_wait_s;
+	rc->jitter = pr->jitter;
+	rc->tries_max = pr->tries;
+	rc->give_up_after_s = pr->give_up_after_s;
+	rc->reboot = pr->reboot;
+}
+
 int run_recover_init(struct run *r, int service)
 {
 	const struct amb_puppet *p = &r->rs.puppet;
@@ -38,12 +49,7 @@ int run_recover_init(struct run *r, int service)
 	/* an explicit bus.reconnect: false keeps the adapter out of it */
 	rc->port = p->reconnect || (rc->servos && !p->reconnect_line);
 	if (rc->servos) {
-		rc->first_s = pr->first_wait_s;
-		rc->longest_s = pr->longest_wait_s;
-		rc->jitter = pr->jitter;
-		rc->tries_max = pr->tries;
-		rc->give_up_after_s = pr->give_up_after_s;
-		rc->reboot = pr->reboot;
+		take_numbers(rc, pr);
 	} else {
 		rc->first_s = RECONNECT_FIRST_S;
 		rc->longest_s = RECONNECT_MAX_S;
@@ -63,12 +69,7 @@ void run_recover_retune(struct run *r, const struct amb_recover *pr, char *out, 
 	    rc->jitter == pr->jitter && rc->tries_max == pr->tries &&
 	    rc->give_up_after_s == pr->give_up_after_s && rc->reboot == pr->reboot)
 		return;
-	rc->first_s = pr->first_wait_s;
-	rc->longest_s = pr->longest_wait_s;
-	rc->jitter = pr->jitter;
-	rc->tries_max = pr->tries;
-	rc->give_up_after_s = pr->give_up_after_s;
-	rc->reboot = pr->reboot;
+	take_numbers(rc, pr);
 	snprintf(out, cap, "waits %g..%g s, jitter %g, %d tries%s, give up after %g s%s, reboot %s",
 		 rc->first_s, rc->longest_s, rc->jitter, rc->tries_max,
 		 rc->tries_max ? "" : " (no limit)", rc->give_up_after_s,
