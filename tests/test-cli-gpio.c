@@ -24,42 +24,13 @@
 
 static char dir[256], horse[512], exhibit[600];
 
-/* horse-exhibit.yaml with its example gpio section taken out of its comment. */
-static void write_exhibit(void)
-{
-	char src[512], *text, *out, *o;
-	int in_gpio = 0;
-	snprintf(src, sizeof src, "%s/config/horse-exhibit.yaml", AMBLER_TEST_SOURCE_DIR);
-	text = tu_read_file(src, NULL);
-	assert_non_null(text);
-	out = o = malloc(strlen(text) + 1);
-	assert_non_null(out);
-	for (char *line = text, *next; *line; line = next) {
-		next = strchr(line, '\n');
-		next = next ? next + 1 : line + strlen(line);
-		if (!strncmp(line, "#gpio:", 6))
-			in_gpio = 1;
-		else if (in_gpio && strncmp(line, "#  ", 3))
-			in_gpio = 0;
-		if (in_gpio)
-			line++; /* the '#' */
-		memcpy(o, line, (size_t)(next - line));
-		o += next - line;
-	}
-	*o = '\0';
-	assert_non_null(strstr(out, "\ngpio:\n  debounce_ms: 30\n  estop: {"));
-	snprintf(exhibit, sizeof exhibit, "%s/exhibit.yaml", dir);
-	tu_write_file(exhibit, out);
-	free(out);
-	free(text);
-}
-
 static int setup(void **state)
 {
 	(void)state;
 	TU_NEED_MOTIONS();
 	tu_dir_and_horse(dir, sizeof dir, horse, sizeof horse);
-	write_exhibit();
+	snprintf(exhibit, sizeof exhibit, "%s/exhibit.yaml", dir);
+	tu_write_exhibit_with_gpio(exhibit);
 	return 0;
 }
 

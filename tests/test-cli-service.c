@@ -262,6 +262,51 @@ static void sigterm_stops_softly_with_exit_0(void **state)
 }
 
 /*
+ * Tripped before the start, under systemd: the run says READY=1 with a
+ * STATUS= naming the e-stop and pings the watchdog while it waits for the
+ * release and a start, so that TimeoutStartSec and WatchdogSec do not
+ * restart it (five restarts would leave the exhibit stopped for good).
+ */
+static void waiting_for_the_estop_is_ready_and_pinging(void **state)
+{
+	char sock[700], cmd[3000], exhibit[600];
+	int fd, ready, released, started;
+	pid_t pid;
+	(void)state;
+#if !defined(AMBLER_TEST_HAVE_SYSTEMD)
+	skip();
+#endif
+	TU_NEED_MOTIONS();
+	snprintf(exhibit, sizeof exhibit, "%s/exhibit.yaml", dir);
+	tu_write_exhibit_with_gpio(exhibit);
+	snprintf(sock, sizeof sock, "%s/notify-estop.sock", dir);
+	fd = bind_notify(sock);
+	snprintf(cmd, sizeof cmd,
+		 "exec %s run %s --bus sim --preset trot --duration 1 --quiet --priority 0 "
+		 "--sim-gpio estop:trip@0s --sim-gpio estop:release@2s "
+		 "--sim-gpio start:press@2.5s </dev/null",
+		 AMBLER_TEST_BINARY, exhibit);
+	pid = spawn(cmd, sock, "400000", 1);
+	assert_int_equal(collect(fd, pid, now_s(), 0, 0), 0);
+	close(fd);
+	ready = find(0, "READY=1");
+	released = find(0, "STATUS=e-stop released before the start");
+	started = find(0, "STATUS=starting after the e-stop");
+	if (ready < 0 || released < 0 || started < 0 || released > started) {
+		dump_notes();
+		fail_msg("no e-stop wait in the notifications");
+	}
+	assert_true(notes[ready].t < 1.0);
+	assert_non_null(strstr(notes[ready].text, "STATUS=e-stop tripped before the start"));
+	assert_true(notes[released].t >= 1.9);
+	/* 2.5 s of waiting at a ping every 0.1 s: none of the watchdog's 0.4 s missed */
+	assert_true(count_between("WATCHDOG=1", ready, started) >= 15);
+	for (int i = ready + 1; i < started; i++)
+		if (!strcmp(notes[i].text, "WATCHDOG=1"))
+			assert_true(notes[i].t - notes[i - 1].t < 0.4);
+}
+
+/*
  * A loop that overruns every cycle: the horse at 500 Hz over a pty whose
  * servo 1 answers 6 ms late (well inside the pty's 20 ms timeout margin: no
  * fault), so every read takes three periods.
@@ -529,6 +574,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 	    cmocka_unit_test(notifications_around_a_run),
 	    cmocka_unit_test(sigterm_stops_softly_with_exit_0),
+	    cmocka_unit_test(waiting_for_the_estop_is_ready_and_pinging),
 	    cmocka_unit_test(no_pings_while_the_loop_overruns),
 	    cmocka_unit_test(status_while_running_and_after),
 	    cmocka_unit_test(torn_and_garbled_status_files),

@@ -256,3 +256,31 @@ int tu_run_reloaded(const char *puppet, const char *args, const char *rec, const
 		      "cp %s %s; kill -HUP $p; %s wait $p",
 		      rec, AMBLER_TEST_BINARY, puppet, args, rec, errfile, changed, puppet, after);
 }
+
+void tu_write_exhibit_with_gpio(const char *path)
+{
+	char src[512], *text, *out, *o;
+	int in_gpio = 0;
+	snprintf(src, sizeof src, "%s/config/horse-exhibit.yaml", AMBLER_TEST_SOURCE_DIR);
+	text = tu_read_file(src, NULL);
+	assert_non_null(text);
+	out = o = malloc(strlen(text) + 1);
+	assert_non_null(out);
+	for (char *line = text, *next; *line; line = next) {
+		next = strchr(line, '\n');
+		next = next ? next + 1 : line + strlen(line);
+		if (!strncmp(line, "#gpio:", 6))
+			in_gpio = 1;
+		else if (in_gpio && strncmp(line, "#  ", 3))
+			in_gpio = 0;
+		if (in_gpio)
+			line++; /* the '#' */
+		memcpy(o, line, (size_t)(next - line));
+		o += next - line;
+	}
+	*o = '\0';
+	assert_non_null(strstr(out, "\ngpio:\n  debounce_ms: 30\n  estop: {"));
+	tu_write_file(path, out);
+	free(out);
+	free(text);
+}

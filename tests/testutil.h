@@ -23,6 +23,8 @@ void tu_write_file(const char *path, const char *text);
  */
 int tu_run_reloaded(const char *puppet, const char *args, const char *rec, const char *errfile,
 		    const char *changed, const char *after);
+/* config/horse-exhibit.yaml with its example gpio section out of its comment, into path. */
+void tu_write_exhibit_with_gpio(const char *path);
 /* text with the first from replaced by to (which must be there; fails the test if not); free it. */
 char *tu_replaced(const char *text, const char *from, const char *to);
 /*

@@ -7,6 +7,7 @@
  * simulated too, driven by --sim-gpio.
  */
 #include "cli.h"
+#include "notify.h"
 #include "run.h"
 
 #include <errno.h>
@@ -51,8 +52,12 @@ static void relay(struct run *r, int on, const char *why)
 /*
  * Tripped before the start: torque never goes on, and the run waits, as it
  * does after a trip, for the line's release and then a start (the button).
- * A restart by the service manager must not be a way round the start. On
- * simulated lines the script's time runs from here without sleeping, and a
+ * A restart by the service manager must not be a way round the start. Under
+ * systemd the wait is the service doing its job: it says READY=1 with a
+ * STATUS= that names the e-stop and pings the watchdog while it waits, so
+ * that TimeoutStartSec does not restart it again and again until the start
+ * limit leaves the exhibit stopped for good. Simulated lines with
+ * --no-realtime run the script's time from here without sleeping, and a
  * script that never releases it ends the wait. @return 0 to go on, or an
  * exit code after the message.
  */
@@ -62,6 +67,9 @@ static int wait_before_start(struct run *r, int sim)
 {
 	struct run_gpio *gp = &r->gpio;
 	const struct timespec nap = {0, 10 * 1000000L};
+	/* a quarter of the watchdog's interval, on the wait's own ten-millisecond ticks */
+	double ping_s = (double)notify_watchdog_usec() * 1e-6 / 4, pinged = 0;
+	int sleeps = !sim || r->realtime;
 	if (gp->start < 0) {
 		cli_error("the e-stop is tripped (or cannot be read) and the puppet has no start "
 			  "button (gpio.start) to go on after its release: torque never went on");
@@ -69,6 +77,8 @@ static int wait_before_start(struct run *r, int sim)
 	}
 	cli_warn("the e-stop is tripped (or cannot be read): torque stays off; release it, "
 		 "then press start");
+	notify_send("READY=1\nSTATUS=e-stop tripped before the start: torque off; release it, "
+		    "then press start");
 	for (double t = 0; !sim || t <= SIM_WAIT_MAX_S; t += 0.01) {
 		int was_released = gp->released;
 		/* a press while tripped counts for nothing: the start must come after the release */
@@ -76,17 +86,24 @@ static int wait_before_start(struct run *r, int sim)
 		if (gp->led >= 0)
 			amb_gpio_set(gp->g, gp->led,
 				     amb_led_level(gp->released ? AMB_LED_IDLE : AMB_LED_ESTOP, t));
-		if (gp->released && !was_released)
+		if (gp->released && !was_released) {
 			cli_info("e-stop released: press start to go on");
+			notify_send("STATUS=e-stop released before the start: press start to go on");
+		}
 		if (press && gp->released) {
 			cli_info("start: the run begins");
+			notify_send("STATUS=starting after the e-stop");
 			gp->tripped = gp->released = 0;
 			/* the loop's clock starts at 0: the button, still held, is no second press */
 			amb_debounce_init(&gp->start_db, r->rs.puppet.gpio.debounce_s);
 			gp->start_db.level = gp->start_db.raw = 1;
 			return 0;
 		}
-		if (!sim)
+		if (ping_s > 0 && t - pinged >= ping_s) {
+			notify_send("WATCHDOG=1");
+			pinged = t;
+		}
+		if (sleeps)
 			nanosleep(&nap, NULL);
 	}
 	cli_error("the e-stop is tripped: the simulated lines were not released and started "
