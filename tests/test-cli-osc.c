@@ -154,7 +154,7 @@ static void refuses_bad_messages(void **state)
 	memcpy(buf, "#bundle\0", 8);
 	memset(buf + 8, 0, 8);
 	assert_int_equal(amb_osc_parse(buf, 16, &m), -1);
-	assert_string_equal(m.why, "a bundle: send plain messages");
+	assert_string_equal(m.why, "a bundle where one message was expected");
 	memset(buf, '/', sizeof buf);
 	assert_int_equal(amb_osc_parse(buf, sizeof buf, &m), -1);
 	assert_string_equal(m.why, "longer than 1024 bytes");
@@ -168,6 +168,225 @@ static void refuses_bad_messages(void **state)
 		assert_int_equal(amb_osc_parse(cut, k, &m), -1);
 		free(cut);
 	}
+}
+
+/* A bundle built by liblo (the other implementation), serialised. */
+static size_t serialise_bundle(lo_bundle b, void *buf, size_t cap)
+{
+	size_t len = lo_bundle_length(b);
+	assert_true(len <= cap);
+	assert_non_null(lo_bundle_serialise(b, buf, &len));
+	lo_bundle_free_recursive(b);
+	return len;
+}
+
+static lo_message weight(float w)
+{
+	lo_message msg = lo_message_new();
+	lo_message_add_float(msg, w);
+	return msg;
+}
+
+/* A time tag now + ahead_s, for the clock now_ns (CLOCK_REALTIME). */
+static lo_timetag tag_at(int64_t now_ns, double ahead_s)
+{
+	double t = (double)now_ns * 1e-9 + ahead_s;
+	lo_timetag tt;
+	tt.sec = (uint32_t)((uint64_t)t + 2208988800u);
+	tt.frac = (uint32_t)((t - floor(t)) * 4294967296.0);
+	return tt;
+}
+
+/*
+ * Bundles: taken apart in order, each message when its time tag says
+ * (immediately, past: now; ahead: then; an inner bundle never before its
+ * outer), the malformed, the too many, the too deep and the too far ahead
+ * refused whole; every cut of a good one refused or shorter, never read past.
+ */
+static void takes_bundles_apart(void **state)
+{
+	static struct amb_osc_msg out[AMB_OSC_BUNDLE_MAX];
+	int64_t due[AMB_OSC_BUNDLE_MAX], now = (int64_t)1800000000 * 1000000000;
+	char buf[AMB_OSC_DATAGRAM_MAX + 64];
+	lo_bundle b, inner;
+	lo_message msg;
+	size_t n;
+	(void)state;
+	/* immediately: three controls, in order, the second refused on its own */
+	b = lo_bundle_new(LO_TT_IMMEDIATE);
+	lo_bundle_add_message(b, "/ambler/weight", weight(30));
+	lo_bundle_add_message(b, "/ambler/fly", lo_message_new());
+	msg = lo_message_new();
+	lo_message_add_string(msg, "trot");
+	lo_bundle_add_message(b, "/ambler/preset", msg);
+	n = serialise_bundle(b, buf, sizeof buf);
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), 3);
+	assert_int_equal(out[0].kind, AMB_OSC_PARAM);
+	assert_string_equal(out[0].param, "weight");
+	assert_true(out[0].value == 30);
+	assert_int_equal(out[1].kind, AMB_OSC_REFUSED);
+	assert_string_equal(out[1].why, "unknown address");
+	assert_int_equal(out[2].kind, AMB_OSC_PRESET);
+	assert_string_equal(out[2].text, "trot");
+	for (int i = 0; i < 3; i++)
+		assert_true(due[i] == now);
+	/* timed 2.5 s ahead; in the past: now */
+	b = lo_bundle_new(tag_at(now, 2.5));
+	lo_bundle_add_message(b, "/ambler/weight", weight(-20));
+	n = serialise_bundle(b, buf, sizeof buf);
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), 1);
+	assert_true(llabs(due[0] - (now + 2500000000)) < 1000);
+	b = lo_bundle_new(tag_at(now, -100));
+	lo_bundle_add_message(b, "/ambler/weight", weight(-20));
+	n = serialise_bundle(b, buf, sizeof buf);
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), 1);
+	assert_true(due[0] == now);
+	/* nested: the inner "immediately" waits for its outer's time */
+	b = lo_bundle_new(tag_at(now, 1));
+	inner = lo_bundle_new(LO_TT_IMMEDIATE);
+	lo_bundle_add_message(inner, "/ambler/next", lo_message_new());
+	lo_bundle_add_message(b, "/ambler/weight", weight(10));
+	lo_bundle_add_bundle(b, inner);
+	n = serialise_bundle(b, buf, sizeof buf);
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), 2);
+	assert_int_equal(out[1].kind, AMB_OSC_NEXT);
+	assert_true(llabs(due[1] - (now + 1000000000)) < 1000);
+	/* refused whole: too many, too far ahead, too deep, a bad element size */
+	b = lo_bundle_new(LO_TT_IMMEDIATE);
+	for (int i = 0; i <= AMB_OSC_BUNDLE_MAX; i++)
+		lo_bundle_add_message(b, "/ambler/next", lo_message_new());
+	n = serialise_bundle(b, buf, sizeof buf);
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), -1);
+	assert_string_equal(out[0].why, "a bundle of more than 16 messages");
+	b = lo_bundle_new(tag_at(now, AMB_OSC_AHEAD_MAX_S + 1));
+	lo_bundle_add_message(b, "/ambler/next", lo_message_new());
+	n = serialise_bundle(b, buf, sizeof buf);
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), -1);
+	assert_string_equal(out[0].why, "a bundle timed more than 60 s ahead");
+	inner = lo_bundle_new(LO_TT_IMMEDIATE);
+	lo_bundle_add_message(inner, "/ambler/next", lo_message_new());
+	for (int d = 1; d < AMB_OSC_BUNDLE_DEPTH + 1; d++) {
+		b = lo_bundle_new(LO_TT_IMMEDIATE);
+		lo_bundle_add_bundle(b, inner);
+		inner = b;
+	}
+	n = serialise_bundle(b, buf, sizeof buf);
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), -1);
+	assert_string_equal(out[0].why, "bundles nested too deep");
+	b = lo_bundle_new(LO_TT_IMMEDIATE);
+	lo_bundle_add_message(b, "/ambler/weight", weight(30));
+	lo_bundle_add_message(b, "/ambler/weight", weight(40));
+	n = serialise_bundle(b, buf, sizeof buf);
+	buf[19] += 4; /* the first element's size, past its end */
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), -1);
+	assert_string_equal(out[0].why, "a malformed bundle (an element's size)");
+	buf[19] -= 4;
+	assert_int_equal(amb_osc_parse_datagram(buf, n, now, out, due, AMB_OSC_BUNDLE_MAX), 2);
+	for (size_t k = 8; k < n; k++) {
+		char *cut = malloc(k);
+		int got;
+		memcpy(cut, buf, k);
+		got = amb_osc_parse_datagram(cut, k, now, out, due, AMB_OSC_BUNDLE_MAX);
+		assert_true(got == -1 || got < 2);
+		if (got < 0)
+			assert_non_null(out[0].why);
+		free(cut);
+	}
+}
+
+static void nap(double s);
+
+/* A datagram to the server's port on loopback. */
+static void send_to(int port, const void *buf, size_t n)
+{
+	int fd = socket(AF_INET, SOCK_DGRAM, 0);
+	struct sockaddr_in to = {.sin_family = AF_INET};
+	to.sin_port = htons((uint16_t)port);
+	to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+	assert_int_equal(sendto(fd, buf, n, 0, (struct sockaddr *)&to, sizeof to), (ssize_t)n);
+	close(fd);
+}
+
+static int64_t realtime_now_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_REALTIME, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+/*
+ * amb_osc_take() with timed bundles: held until their time, earliest first;
+ * no more than 64 held (the bundle that would pass it refused whole); a
+ * plain message still goes through at once when the hold is full.
+ */
+static void take_holds_timed_bundles(void **state)
+{
+	struct amb_puppet_osc c = {0};
+	struct amb_diag d = {0};
+	struct amb_osc *o;
+	struct amb_osc_msg m;
+	char buf[AMB_OSC_DATAGRAM_MAX];
+	int64_t t0 = realtime_now_ns();
+	lo_bundle b;
+	size_t n;
+	int got = 0;
+	(void)state;
+	o = amb_osc_open(&c, &d);
+	assert_non_null(o);
+	/* 0.6 s ahead, then 0.3 s ahead: the later-sent goes first */
+	b = lo_bundle_new(tag_at(t0, 0.6));
+	lo_bundle_add_message(b, "/ambler/weight", weight(1));
+	n = serialise_bundle(b, buf, sizeof buf);
+	send_to(amb_osc_port(o), buf, n);
+	b = lo_bundle_new(tag_at(t0, 0.3));
+	lo_bundle_add_message(b, "/ambler/weight", weight(2));
+	n = serialise_bundle(b, buf, sizeof buf);
+	send_to(amb_osc_port(o), buf, n);
+	nap(0.05);
+	/* (a machine too busy to be early enough skips the "not yet"s, never the order) */
+	if (realtime_now_ns() < t0 + 250000000) {
+		assert_int_equal(amb_osc_take(o, &m), 0); /* the first, held */
+		assert_int_equal(amb_osc_take(o, &m), 0); /* the second, held */
+		assert_int_equal(amb_osc_take(o, &m), 0);
+	}
+	nap(0.35);
+	assert_int_equal(amb_osc_take(o, &m), 1);
+	assert_true(m.value == 2);
+	assert_non_null(strstr(m.from, "127.0.0.1:")); /* the datagram's source, kept */
+	assert_true(m.from_allowed);
+	if (realtime_now_ns() < t0 + 550000000)
+		assert_int_equal(amb_osc_take(o, &m), 0);
+	nap(0.35);
+	assert_int_equal(amb_osc_take(o, &m), 1);
+	assert_true(m.value == 1);
+	/* four bundles of 16, 10 s ahead, fill the hold; a fifth is refused whole */
+	for (int k = 0; k < 5; k++) {
+		b = lo_bundle_new(tag_at(t0, 10));
+		for (int i = 0; i < AMB_OSC_BUNDLE_MAX; i++)
+			lo_bundle_add_message(b, "/ambler/next", lo_message_new());
+		n = serialise_bundle(b, buf, sizeof buf);
+		send_to(amb_osc_port(o), buf, n);
+	}
+	{
+		lo_message msg = weight(7);
+		n = serialise(msg, "/ambler/weight", buf, sizeof buf);
+		send_to(amb_osc_port(o), buf, n);
+	}
+	nap(0.05);
+	for (int k = 0; k < 10; k++) {
+		if (amb_osc_take(o, &m) != 1)
+			continue;
+		got++;
+		if (got == 1) {
+			assert_int_equal(m.kind, AMB_OSC_REFUSED);
+			assert_string_equal(m.why, "too many bundled messages waiting for their time");
+		} else {
+			assert_int_equal(m.kind, AMB_OSC_PARAM);
+			assert_true(m.value == 7);
+		}
+	}
+	assert_int_equal(got, 2);
+	amb_osc_close(o);
 }
 
 static void allow_list(void **state)
@@ -317,30 +536,60 @@ static const char show_text[] =
     "  s2:\n    steps:\n      - { name: c, preset: walk, duration: 60 }\n";
 
 /* Every address changes what the recording shows; status replies; refusals counted. */
-static void steers_a_run(void **state)
-{
-	char path[600], rec[400], errfile[400], cmd[2048], portstr[16], *err, *ev, *out = NULL;
-	int port = free_port(), fd;
+/* A run of the horse with the shows above, steered over OSC from a liblo client. */
+struct osc_run {
+	char path[600], rec[400], errfile[400];
+	int port;
+	pid_t pid;
 	lo_address run;
 	lo_server client;
-	struct reply st;
-	struct sockaddr_in to = {.sin_family = AF_INET};
-	pid_t pid;
-	(void)state;
-	horse_plus("osc.yaml", show_text, path, sizeof path);
-	snprintf(rec, sizeof rec, "%s/osc.csv", dir);
-	snprintf(errfile, sizeof errfile, "%s/osc.err", dir);
-	remove(rec);
+};
+
+static void osc_run_start(struct osc_run *o, const char *name)
+{
+	char cmd[2048], portstr[16];
+	o->port = free_port();
+	snprintf(cmd, sizeof cmd, "%s.yaml", name);
+	horse_plus(cmd, show_text, o->path, sizeof o->path);
+	snprintf(o->rec, sizeof o->rec, "%s/%s.csv", dir, name);
+	snprintf(o->errfile, sizeof o->errfile, "%s/%s.err", dir, name);
+	remove(o->rec);
 	snprintf(cmd, sizeof cmd,
 		 "exec %s run %s --bus sim --show s --priority 0 --osc %d --record %s "
 		 "</dev/null >/dev/null 2>%s",
-		 AMBLER_TEST_BINARY, path, port, rec, errfile);
-	pid = run_in_background(cmd, rec);
-	snprintf(portstr, sizeof portstr, "%d", port);
-	run = lo_address_new("127.0.0.1", portstr);
-	client = lo_server_new(NULL, NULL);
-	assert_non_null(run);
-	assert_non_null(client);
+		 AMBLER_TEST_BINARY, o->path, o->port, o->rec, o->errfile);
+	o->pid = run_in_background(cmd, o->rec);
+	snprintf(portstr, sizeof portstr, "%d", o->port);
+	o->run = lo_address_new("127.0.0.1", portstr);
+	o->client = lo_server_new(NULL, NULL);
+	assert_non_null(o->run);
+	assert_non_null(o->client);
+}
+
+/* SIGTERM, as a service's stop: exit 0; its stderr, to free. */
+static char *osc_run_stop(struct osc_run *o)
+{
+	char *err;
+	lo_address_free(o->run);
+	lo_server_free(o->client);
+	kill(o->pid, SIGTERM);
+	assert_int_equal(wait_exit(o->pid), 0);
+	err = tu_read_file(o->errfile, NULL);
+	assert_non_null(err);
+	return err;
+}
+
+static void steers_a_run(void **state)
+{
+	char *err, *ev, *out = NULL;
+	struct osc_run o;
+	int fd;
+	struct reply st;
+	struct sockaddr_in to = {.sin_family = AF_INET};
+	(void)state;
+	osc_run_start(&o, "osc");
+	lo_address run = o.run;
+	lo_server client = o.client;
 
 	st = ask_status(run, client);
 	assert_int_equal(st.got, 1);
@@ -373,7 +622,7 @@ static void steers_a_run(void **state)
 	assert_true(lo_send(run, "/ambler/preset", "s", "gallop") >= 0); /* no such preset */
 	assert_true(lo_send(run, "/ambler/show", "s", "circus") >= 0);	 /* no such show */
 	fd = socket(AF_INET, SOCK_DGRAM, 0);
-	to.sin_port = htons((uint16_t)port);
+	to.sin_port = htons((uint16_t)o.port);
 	to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
 	assert_int_equal(sendto(fd, "\x01\x02garbage", 9, 0, (struct sockaddr *)&to, sizeof to), 9);
 	close(fd);
@@ -406,13 +655,7 @@ static void steers_a_run(void **state)
 	assert_string_equal(st.step, "c");
 	assert_int_equal(st.refused, 6);
 
-	lo_address_free(run);
-	lo_server_free(client);
-	kill(pid, SIGTERM);
-	assert_int_equal(wait_exit(pid), 0);
-
-	err = tu_read_file(errfile, NULL);
-	assert_non_null(err);
+	err = osc_run_stop(&o);
 	if (!strstr(err, "osc: listening on 127.0.0.1:"))
 		fail_msg("no listening line:\n%s", err);
 	assert_non_null(strstr(err, "osc: refused /ambler/weight from 127.0.0.1:"));
@@ -420,7 +663,7 @@ static void steers_a_run(void **state)
 	if (!strstr(err, "osc: 16 controls taken, 6 refused"))
 		fail_msg("summary:\n%s", err);
 	free(err);
-	ev = events_of(rec);
+	ev = events_of(o.rec);
 	assert_non_null(ev);
 	assert_non_null(strstr(ev, ",osc,"));
 	assert_non_null(strstr(ev, "weight 30 from 127.0.0.1:"));
@@ -441,9 +684,54 @@ static void steers_a_run(void **state)
 	/* the recording is sound: limits, continuity through every change (its timing is the
 	 * machine's, shared with other builds, and not what is tested here) */
 	if (tu_run(&out, &err, "%s check %s --puppet %s --timing 10 --stall 1000",
-		   AMBLER_TEST_BINARY, rec, path) != 0)
+		   AMBLER_TEST_BINARY, o.rec, o.path) != 0)
 		fail_msg("check:\n%s%s", out ? out : "", err ? err : "");
 	free(out);
+	free(err);
+}
+
+/*
+ * Bundles steer a run: one "immediately" sets two traits at once; one timed
+ * 2 s ahead waits for its time (the run's clock is the system's), then acts.
+ */
+static void bundles_steer_a_run(void **state)
+{
+	struct osc_run o;
+	struct timespec ts;
+	lo_bundle b;
+	struct reply st;
+	char *err;
+	(void)state;
+	osc_run_start(&o, "osc-b");
+	lo_address run = o.run;
+	lo_server client = o.client;
+	nap(1.5); /* past the soft start */
+	b = lo_bundle_new(LO_TT_IMMEDIATE);
+	lo_bundle_add_message(b, "/ambler/weight", weight(40));
+	lo_bundle_add_message(b, "/ambler/age", weight(10));
+	assert_true(lo_send_bundle(run, b) >= 0);
+	lo_bundle_free_recursive(b);
+	nap(2);
+	st = ask_status(run, client);
+	assert_int_equal(st.got, 1);
+	assert_true(fabsf(st.weight - 40) < 1e-3);
+	assert_true(fabsf(st.age - 10) < 1e-3);
+	/* timed by the system clock (the status asks count as controls too) */
+	clock_gettime(CLOCK_REALTIME, &ts);
+	b = lo_bundle_new(tag_at((int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec, 2));
+	lo_bundle_add_message(b, "/ambler/weight", weight(-20));
+	assert_true(lo_send_bundle(run, b) >= 0);
+	lo_bundle_free_recursive(b);
+	nap(1);
+	st = ask_status(run, client);
+	assert_true(fabsf(st.weight - 40) < 1e-3); /* not yet */
+	nap(3);
+	st = ask_status(run, client);
+	assert_true(fabsf(st.weight + 20) < 1e-3);
+	assert_int_equal(st.refused, 0);
+	err = osc_run_stop(&o);
+	if (!strstr(err, "osc: 6 controls taken, 0 refused"))
+		fail_msg("summary:\n%s", err);
 	free(err);
 }
 
@@ -604,8 +892,11 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 	    cmocka_unit_test(decodes_every_address),
 	    cmocka_unit_test(refuses_bad_messages),
+	    cmocka_unit_test(takes_bundles_apart),
+	    cmocka_unit_test(take_holds_timed_bundles),
 	    cmocka_unit_test(allow_list),
 	    cmocka_unit_test(steers_a_run),
+	    cmocka_unit_test(bundles_steer_a_run),
 	    cmocka_unit_test(refuses_other_sources),
 	    cmocka_unit_test(usage_errors),
 	};

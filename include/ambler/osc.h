@@ -26,6 +26,12 @@ extern "C" {
 #define AMB_OSC_PER_CYCLE 16
 /** The largest datagram read; longer ones are refused. */
 #define AMB_OSC_DATAGRAM_MAX 1024
+/** Messages one datagram may carry (a bundle's, nested bundles flattened); more: refused. */
+#define AMB_OSC_BUNDLE_MAX 16
+/** Bundles nested deeper than this are refused. */
+#define AMB_OSC_BUNDLE_DEPTH 8
+/** How far ahead a bundle's time tag may be, s: later ones are refused (the sender's clock is off). */
+#define AMB_OSC_AHEAD_MAX_S 60
 
 /** What a message asks for. */
 enum amb_osc_kind {
@@ -55,11 +61,26 @@ struct amb_osc_msg {
 };
 
 /**
- * Decode one OSC message (no bundles) into m: its address, its type tags
+ * Decode one OSC message (not a bundle) into m: its address, its type tags
  * against the address's, a name's length. Never reads past size.
  * @return 0, or -1 with m->kind AMB_OSC_REFUSED and m->why.
  */
 AMB_API int amb_osc_parse(const void *data, size_t size, struct amb_osc_msg *m);
+
+/**
+ * Decode a datagram: one message, or a bundle of them (nested bundles
+ * flattened, in their order). Each message goes to out[i] as
+ * amb_osc_parse() leaves it (a refused one with its why), and due_ns[i]
+ * gets when it is to act on the CLOCK_REALTIME clock: now_ns for a plain
+ * message and for a bundle timed "immediately" or in the past, its time tag
+ * otherwise (an inner bundle never before its outer one). Never reads past
+ * size. @return the number of messages (0: an empty bundle), or -1 with
+ * out[0] refused and why: a malformed bundle, more than max messages, nested
+ * deeper than AMB_OSC_BUNDLE_DEPTH or timed more than AMB_OSC_AHEAD_MAX_S
+ * ahead. Then none of it is to be taken.
+ */
+AMB_API int amb_osc_parse_datagram(const void *data, size_t size, int64_t now_ns,
+				   struct amb_osc_msg *out, int64_t *due_ns, int max);
 
 /** 1 when addr (IPv4, host order) is in one of the nets of c (none given: loopback only). */
 AMB_API int amb_osc_allowed(const struct amb_puppet_osc *c, uint32_t addr);
@@ -77,9 +98,12 @@ AMB_API void amb_osc_close(struct amb_osc *o);
 AMB_API int amb_osc_port(const struct amb_osc *o);
 
 /**
- * Take one datagram waiting, without blocking: a source outside the
- * allow-list is refused before anything is parsed.
- * @return 1 with m filled (see m->kind), 0 nothing waiting, -1 errno.
+ * Take one control that is due, without blocking: a message of a bundle
+ * whose time has come (they wait in o, up to 64, earliest first), else one
+ * datagram from the socket. A source outside the allow-list is refused
+ * before anything is parsed; a bundle's messages after the first, and all
+ * of a bundle timed ahead, wait their turn.
+ * @return 1 with m filled (see m->kind), 0 nothing due, -1 errno.
  */
 AMB_API int amb_osc_take(struct amb_osc *o, struct amb_osc_msg *m);
 

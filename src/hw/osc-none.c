@@ -18,6 +18,15 @@ int amb_osc_parse(const void *data, size_t size, struct amb_osc_msg *m)
 	return -1;
 }
 
+int amb_osc_parse_datagram(const void *data, size_t size, int64_t now_ns,
+			   struct amb_osc_msg *out, int64_t *due_ns, int max)
+{
+	(void)now_ns;
+	(void)due_ns;
+	(void)max;
+	return amb_osc_parse(data, size, out);
+}
+
 int amb_osc_allowed(const struct amb_puppet_osc *c, uint32_t addr)
 {
 	(void)c;

@@ -1,9 +1,11 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * Show control over OSC (osc.h): liblo decodes and encodes the messages.
- * The socket is ambler's own, read with recvfrom(): the source address is
- * known and checked before liblo sees a byte, exactly one datagram is taken
- * a call, and the live run and the fuzz target go through one decoder.
+ * Show control over OSC (osc.h): liblo decodes and encodes the messages;
+ * bundles are taken apart here (liblo's server would dispatch them, but on
+ * its own socket and clock). The socket is ambler's own, read with
+ * recvfrom(): the source address is known and checked before a byte is
+ * parsed, at most one datagram is read a call, and the live run and the
+ * fuzz target go through one decoder.
  */
 #include "ambler/osc.h"
 
@@ -16,12 +18,21 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
+
+/* Messages of bundles waiting for their time (or their turn). */
+#define QUEUE_MAX 64
 
 struct amb_osc {
 	int fd, port;
 	struct amb_puppet_osc c;
 	uint32_t reply_addr; /* host order; 0: the sender's */
+	int nq;
+	struct {
+		struct amb_osc_msg m;
+		int64_t due_ns;
+	} q[QUEUE_MAX];
 };
 
 /* The addresses: each with what it asks for and the parameter it sets. */
@@ -136,7 +147,7 @@ int amb_osc_parse(const void *data, size_t size, struct amb_osc_msg *m)
 	if (size > sizeof buf)
 		return refuse(m, "longer than 1024 bytes");
 	if (size >= 8 && !memcmp(data, "#bundle", 8))
-		return refuse(m, "a bundle: send plain messages");
+		return refuse(m, "a bundle where one message was expected");
 	if (size < 4 || ((const char *)data)[0] != '/')
 		return refuse(m, "not an OSC message");
 	memcpy(buf, data, size);
@@ -156,6 +167,94 @@ int amb_osc_parse(const void *data, size_t size, struct amb_osc_msg *m)
 		rc = decode(lo_message_get_types(msg), lo_message_get_argv(msg), kind, param, m);
 	lo_message_free(msg);
 	return rc;
+}
+
+static uint32_t be32(const uint8_t *p)
+{
+	return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+/* Seconds from the NTP epoch (1900), which OSC time tags count from, to the Unix one. */
+#define NTP_UNIX_S 2208988800u
+
+struct bundle_walk {
+	int64_t now_ns;
+	struct amb_osc_msg *out;
+	int64_t *due;
+	int max, n;
+	const char *why;
+};
+
+static int bad(struct bundle_walk *w, const char *why)
+{
+	w->why = why;
+	return -1;
+}
+
+/* One bundle at p (size bytes, starting "#bundle"), its messages to w; -1 with w->why. */
+static int walk_bundle(struct bundle_walk *w, const uint8_t *p, size_t size, int64_t outer_due,
+		       int depth)
+{
+	uint32_t sec, frac;
+	int64_t due = outer_due;
+	size_t at = 16;
+	if (depth > AMB_OSC_BUNDLE_DEPTH)
+		return bad(w, "bundles nested too deep");
+	if (size < 16 || size % 4 || memcmp(p, "#bundle", 8))
+		return bad(w, "a malformed bundle");
+	sec = be32(p + 8);
+	frac = be32(p + 12);
+	if (sec || frac != 1) { /* 1: immediately */
+		int64_t tag_ns = ((int64_t)sec - NTP_UNIX_S) * 1000000000 +
+				 (int64_t)(((uint64_t)frac * 1000000000u) >> 32);
+		if (tag_ns > w->now_ns + (int64_t)AMB_OSC_AHEAD_MAX_S * 1000000000)
+			return bad(w, "a bundle timed more than 60 s ahead");
+		if (tag_ns > due)
+			due = tag_ns;
+	}
+	while (at < size) {
+		uint32_t n;
+		if (size - at < 4)
+			return bad(w, "a malformed bundle");
+		n = be32(p + at);
+		at += 4;
+		if (!n || n % 4 || n > size - at)
+			return bad(w, "a malformed bundle (an element's size)");
+		if (n >= 8 && !memcmp(p + at, "#bundle", 8)) {
+			if (walk_bundle(w, p + at, n, due, depth + 1) < 0)
+				return -1;
+		} else {
+			if (w->n == w->max)
+				return bad(w, "a bundle of more than 16 messages");
+			amb_osc_parse(p + at, n, &w->out[w->n]); /* a refused one says why itself */
+			w->due[w->n++] = due;
+		}
+		at += n;
+	}
+	return 0;
+}
+
+int amb_osc_parse_datagram(const void *data, size_t size, int64_t now_ns,
+			   struct amb_osc_msg *out, int64_t *due_ns, int max)
+{
+	struct bundle_walk w = {now_ns, out, due_ns, max, 0, NULL};
+	if (max < 1) {
+		errno = EINVAL;
+		return -1;
+	}
+	if (size < 8 || memcmp(data, "#bundle", 8)) {
+		amb_osc_parse(data, size, &out[0]);
+		due_ns[0] = now_ns;
+		return 1;
+	}
+	if (size > AMB_OSC_DATAGRAM_MAX)
+		return refuse(&out[0], "longer than 1024 bytes");
+	if (walk_bundle(&w, data, size, now_ns, 1) < 0) {
+		out[0].path[0] = out[0].param[0] = out[0].text[0] = '\0';
+		out[0].value = 0;
+		return refuse(&out[0], w.why);
+	}
+	return w.n;
 }
 
 int amb_osc_allowed(const struct amb_puppet_osc *c, uint32_t addr)
@@ -228,14 +327,51 @@ int amb_osc_port(const struct amb_osc *o)
 	return o->port;
 }
 
+static int64_t realtime_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_REALTIME, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+/* The earliest queued message that is due by now_ns (the first to come of equals) into m. */
+static int take_due(struct amb_osc *o, int64_t now_ns, struct amb_osc_msg *m)
+{
+	int best = -1;
+	for (int i = 0; i < o->nq; i++)
+		if (o->q[i].due_ns <= now_ns && (best < 0 || o->q[i].due_ns < o->q[best].due_ns))
+			best = i;
+	if (best < 0)
+		return 0;
+	*m = o->q[best].m;
+	memmove(&o->q[best], &o->q[best + 1], (size_t)(o->nq - best - 1) * sizeof o->q[0]);
+	o->nq--;
+	return 1;
+}
+
+/* The datagram's source, which m has, to each message it carried. */
+static void from_of(struct amb_osc_msg *msg, const struct amb_osc_msg *m)
+{
+	msg->from_allowed = m->from_allowed;
+	memcpy(msg->from, m->from, sizeof msg->from);
+	msg->from_addr = m->from_addr;
+	msg->from_port = m->from_port;
+}
+
 int amb_osc_take(struct amb_osc *o, struct amb_osc_msg *m)
 {
-	char buf[AMB_OSC_DATAGRAM_MAX + 1];
+	_Alignas(8) char buf[AMB_OSC_DATAGRAM_MAX + 1];
+	struct amb_osc_msg got[AMB_OSC_BUNDLE_MAX];
+	int64_t due[AMB_OSC_BUNDLE_MAX], now = realtime_ns();
 	struct sockaddr_in from;
 	socklen_t len = sizeof from;
 	char addr[INET_ADDRSTRLEN];
-	ssize_t n = recvfrom(o->fd, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC,
-			     (struct sockaddr *)&from, &len);
+	ssize_t n;
+	int k, now_alone;
+	if (take_due(o, now, m))
+		return 1;
+	n = recvfrom(o->fd, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC, (struct sockaddr *)&from,
+		     &len);
 	if (n < 0)
 		return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? 0 : -1;
 	m->from_addr = from.sin_family == AF_INET ? ntohl(from.sin_addr.s_addr) : 0;
@@ -249,8 +385,26 @@ int amb_osc_take(struct amb_osc *o, struct amb_osc_msg *m)
 		refuse(m, "source not allowed (osc.allow)");
 		return 1;
 	}
-	amb_osc_parse(buf, (size_t)n, m); /* MSG_TRUNC: n is the datagram's whole length */
-	return 1;
+	/* MSG_TRUNC: n is the datagram's whole length */
+	k = amb_osc_parse_datagram(buf, (size_t)n, now, got, due, AMB_OSC_BUNDLE_MAX);
+	/* one due now, and nothing queued is (take_due found none): no queue, full or not */
+	now_alone = k == 1 && due[0] == now;
+	if (k > 0 && !now_alone && k > QUEUE_MAX - o->nq) {
+		k = -1;
+		got[0].path[0] = '\0';
+		refuse(&got[0], "too many bundled messages waiting for their time");
+	}
+	if (k < 0 || now_alone) {
+		from_of(&got[0], m);
+		*m = got[0];
+		return 1;
+	}
+	for (int i = 0; i < k; i++) {
+		from_of(&got[i], m);
+		o->q[o->nq].m = got[i];
+		o->q[o->nq++].due_ns = due[i];
+	}
+	return take_due(o, now, m);
 }
 
 /* m's sender, or the configured reply address; the message from the listening socket. */

@@ -3,7 +3,9 @@
  * The OSC decoder of show control (osc.h) over arbitrary datagrams: it
  * refuses with a reason or decodes a control whose names end inside their
  * fields and whose values are finite; a decoded control, encoded again by
- * liblo, decodes to the same control.
+ * liblo, decodes to the same control. Bundles: at most the asked number of
+ * messages, each one such control or refused with a reason, none due
+ * before now or later than the limit ahead.
  */
 #include <math.h>
 #include <stdint.h>
@@ -43,10 +45,10 @@ static void round_trip(const struct amb_osc_msg *m)
 }
 #endif
 
-static void one(const uint8_t *data, size_t size)
+/* One decoded message: refused with a reason, or a sound control. */
+static void check_msg(const struct amb_osc_msg *mp, int rc)
 {
-	static struct amb_osc_msg m;
-	int rc = amb_osc_parse(data, size, &m);
+	const struct amb_osc_msg m = *mp;
 	if (rc < 0) {
 		if (m.kind != AMB_OSC_REFUSED || !m.why || !*m.why)
 			abort();
@@ -62,6 +64,27 @@ static void one(const uint8_t *data, size_t size)
 #if AMBLER_HAVE_LIBLO
 	round_trip(&m);
 #endif
+}
+
+static void one(const uint8_t *data, size_t size)
+{
+	static struct amb_osc_msg m, out[AMB_OSC_BUNDLE_MAX];
+	const int64_t now = (int64_t)1800000000 * 1000000000;
+	int64_t due[AMB_OSC_BUNDLE_MAX];
+	int n;
+	check_msg(&m, amb_osc_parse(data, size, &m));
+	n = amb_osc_parse_datagram(data, size, now, out, due, AMB_OSC_BUNDLE_MAX);
+	if (n < 0) {
+		check_msg(&out[0], -1);
+		return;
+	}
+	if (n > AMB_OSC_BUNDLE_MAX)
+		abort();
+	for (int i = 0; i < n; i++) {
+		check_msg(&out[i], out[i].kind == AMB_OSC_REFUSED ? -1 : 0);
+		if (due[i] < now || due[i] > now + (int64_t)AMB_OSC_AHEAD_MAX_S * 1000000000)
+			abort();
+	}
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
