@@ -21,7 +21,7 @@
 #include <time.h>
 #include <unistd.h>
 
-/* Messages of bundles waiting for their time (or their turn). */
+/* Messages of bundles held for their time; their turn takes a bundle's more. */
 #define QUEUE_MAX 64
 
 struct amb_osc {
@@ -32,7 +32,7 @@ struct amb_osc {
 	struct {
 		struct amb_osc_msg m;
 		int64_t due_ns;
-	} q[QUEUE_MAX];
+	} q[QUEUE_MAX + AMB_OSC_BUNDLE_MAX];
 };
 
 /* The addresses: each with what it asks for and the parameter it sets. */
@@ -367,7 +367,7 @@ int amb_osc_take(struct amb_osc *o, struct amb_osc_msg *m)
 	socklen_t len = sizeof from;
 	char addr[INET_ADDRSTRLEN];
 	ssize_t n;
-	int k, now_alone;
+	int k, held = 0;
 	if (take_due(o, now, m))
 		return 1;
 	n = recvfrom(o->fd, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC, (struct sockaddr *)&from,
@@ -387,14 +387,19 @@ int amb_osc_take(struct amb_osc *o, struct amb_osc_msg *m)
 	}
 	/* MSG_TRUNC: n is the datagram's whole length */
 	k = amb_osc_parse_datagram(buf, (size_t)n, now, got, due, AMB_OSC_BUNDLE_MAX);
-	/* one due now, and nothing queued is (take_due found none): no queue, full or not */
-	now_alone = k == 1 && due[0] == now;
-	if (k > 0 && !now_alone && k > QUEUE_MAX - o->nq) {
+	/*
+	 * Only messages held for a time ahead count against the hold: take_due()
+	 * found nothing due in it, so what is due now is this datagram's alone
+	 * and goes through at once, however full the hold.
+	 */
+	for (int i = 0; i < k; i++)
+		held += due[i] > now;
+	if (o->nq + held > QUEUE_MAX) {
 		k = -1;
 		got[0].path[0] = '\0';
 		refuse(&got[0], "too many bundled messages waiting for their time");
 	}
-	if (k < 0 || now_alone) {
+	if (k < 0) {
 		from_of(&got[0], m);
 		*m = got[0];
 		return 1;
