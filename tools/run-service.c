@@ -77,7 +77,6 @@ void service_reloaded(struct run *r)
 
 void service_cycle(struct run *r, const struct amb_loop_status *st, double t)
 {
-	char condition[RUN_CONDITION_MAX];
 	struct service *s = &r->svc;
 	struct service_view *w = &s->work;
 	const struct amb_puppet *p = &r->rs.puppet;
@@ -91,11 +90,9 @@ void service_cycle(struct run *r, const struct amb_loop_status *st, double t)
 		for (int i = 0; i < p->n_servos; i++)
 			if (st->health_ok[i])
 				w->servo[i].temp_c = st->health[i].temp_c;
-	run_condition(r, t, condition, sizeof condition);
-	if (now - s->handed_ns < SERVICE_VIEW_NS && st->state == w->state &&
-	    !strcmp(condition, w->condition))
+	if (now - s->handed_ns < SERVICE_VIEW_NS && st->state == w->state)
 		return;
-	memcpy(w->condition, condition, sizeof condition);
+	run_condition(r, t, w->condition, sizeof w->condition);
 	w->state = st->state;
 	w->cycles = st->cycle;
 	w->faults = st->faults;
