@@ -62,14 +62,6 @@ static const struct amb_event *nth(const struct amb_recording *r, int kind, int 
 	return NULL;
 }
 
-static int count(const struct amb_recording *r, int kind)
-{
-	int n = 0;
-	for (int e = 0; e < r->n_events; e++)
-		n += r->events[e].kind == kind;
-	return n;
-}
-
 /* The row at time t. */
 static long row_at(const struct amb_recording *r, double t)
 {
@@ -106,7 +98,7 @@ static void estop_end_to_end(void **state)
 	assert_non_null(trip);
 	assert_non_null(off);
 	assert_non_null(rel);
-	assert_int_equal(count(&r, AMB_EV_ESTOP_TRIP), 1);
+	assert_int_equal(tu_count_events(&r, AMB_EV_ESTOP_TRIP), 1);
 	/* seen in the first cycle after the line changed; torque off on the bus in that cycle */
 	assert_true(fabs(trip->t_s - 3.205) < 1e-9);
 	assert_true(fabs(off->t_s - 3.21) < 1e-9);
@@ -119,7 +111,7 @@ static void estop_end_to_end(void **state)
 	/* released (stable for the debounce) after 5 s */
 	assert_true(rel->t_s >= 5.0 && rel->t_s < 5.05);
 	/* nothing restarted before the start at 6 s: the second soft start is the resume */
-	assert_int_equal(count(&r, AMB_EV_SOFT_START), 2);
+	assert_int_equal(tu_count_events(&r, AMB_EV_SOFT_START), 2);
 	ss = nth(&r, AMB_EV_SOFT_START, 1);
 	start = nth(&r, AMB_EV_BUTTON, 1);
 	assert_true(ss->t_s >= 6.0 && ss->t_s < 6.05);
@@ -215,7 +207,7 @@ static void estop_in_a_shows_transition(void **state)
 		 "estop:release@%.3fs --sim-gpio start:press@%.3fs",
 		 trot + 1.0, trot + 2.0, trot + 4.0);
 	run_exhibit("show-estop", args, &r);
-	assert_int_equal(count(&r, AMB_EV_ESTOP_TRIP), 1);
+	assert_int_equal(tu_count_events(&r, AMB_EV_ESTOP_TRIP), 1);
 	assert_true(nth(&r, AMB_EV_ESTOP_TORQUE_OFF, 0)->value <= 0.01);
 	/* the show stood still with the puppet and went on from where it stopped */
 	trot2 = show_at(&r, "demo: trot");
@@ -237,7 +229,7 @@ static void start_button_is_debounced(void **state)
 		    "--show demo --duration 12 --sim-gpio start:glitch=15ms@3s "
 		    "--sim-gpio start:bouncy-press@5s",
 		    &r);
-	assert_int_equal(count(&r, AMB_EV_BUTTON), 1);
+	assert_int_equal(tu_count_events(&r, AMB_EV_BUTTON), 1);
 	b = nth(&r, AMB_EV_BUTTON, 0);
 	assert_true(b->value == 2 && b->t_s > 5.0 && b->t_s < 5.1);
 	assert_string_equal(b->detail, "next step");
@@ -267,7 +259,7 @@ static void relay_only_while_the_bus_answers(void **state)
 	}
 	/* on after the servos' set-up answered, before torque on */
 	assert_true(last_setup >= 0 && first_relay > last_setup && first_relay < start);
-	assert_int_equal(count(&r, AMB_EV_RELAY), 4);
+	assert_int_equal(tu_count_events(&r, AMB_EV_RELAY), 4);
 	e = nth(&r, AMB_EV_RELAY, 0);
 	assert_true(e->value == 1 && !strcmp(e->detail, "the bus answers"));
 	e = nth(&r, AMB_EV_RELAY, 1);
@@ -309,10 +301,10 @@ static void relay_off_on_a_signal(void **state)
 	assert_int_equal(waitpid(pid, &status, 0), pid);
 	assert_true(WIFEXITED(status));
 	assert_int_equal(amb_recording_load(&r, rec, NULL, &d), 0);
-	e = nth(&r, AMB_EV_RELAY, count(&r, AMB_EV_RELAY) - 1);
+	e = nth(&r, AMB_EV_RELAY, tu_count_events(&r, AMB_EV_RELAY) - 1);
 	assert_non_null(e);
 	assert_true(e->value == 0);
-	assert_int_equal(count(&r, AMB_EV_RELAY), 2);
+	assert_int_equal(tu_count_events(&r, AMB_EV_RELAY), 2);
 	amb_recording_release(&r);
 }
 
@@ -528,8 +520,8 @@ static void tripped_before_the_start_waits(void **state)
 		    "--sim-gpio estop:release@1s --sim-gpio start:press@1.5s",
 		    &r);
 	/* the recording begins with the start: one soft start, the relay on when the bus answers */
-	assert_int_equal(count(&r, AMB_EV_SOFT_START), 1);
-	assert_int_equal(count(&r, AMB_EV_ESTOP_TRIP), 0);
+	assert_int_equal(tu_count_events(&r, AMB_EV_SOFT_START), 1);
+	assert_int_equal(tu_count_events(&r, AMB_EV_ESTOP_TRIP), 0);
 	assert_non_null(nth(&r, AMB_EV_RELAY, 0));
 	assert_true(nth(&r, AMB_EV_RELAY, 0)->value == 1);
 	amb_recording_release(&r);

@@ -422,22 +422,6 @@ static int free_port(void)
 	return port;
 }
 
-/* The horse puppet with text appended, written to dir/name; path out. */
-static void horse_plus(const char *name, const char *extra, char *path, size_t cap)
-{
-	char *text = tu_read_file(horse, NULL), *all;
-	size_t n;
-	assert_non_null(text);
-	n = strlen(text) + strlen(extra) + 1;
-	all = malloc(n);
-	assert_non_null(all);
-	snprintf(all, n, "%s%s", text, extra);
-	snprintf(path, cap, "%s/%s", dir, name);
-	tu_write_file(path, all);
-	free(all);
-	free(text);
-}
-
 static int lines_of(const char *path)
 {
 	size_t len = 0;
@@ -550,7 +534,7 @@ static void osc_run_start(struct osc_run *o, const char *name)
 	char cmd[2048], portstr[16];
 	o->port = free_port();
 	snprintf(cmd, sizeof cmd, "%s.yaml", name);
-	horse_plus(cmd, show_text, o->path, sizeof o->path);
+	tu_horse_plus(dir, cmd, show_text, o->path, sizeof o->path);
 	snprintf(o->rec, sizeof o->rec, "%s/%s.csv", dir, name);
 	snprintf(o->errfile, sizeof o->errfile, "%s/%s.err", dir, name);
 	remove(o->rec);
@@ -748,7 +732,7 @@ static void refuses_other_sources(void **state)
 	snprintf(extra, sizeof extra,
 		 "%sosc:\n  port: %d\n  allow: [127.0.0.1]\n  error_replies: true\n", show_text,
 		 port);
-	horse_plus("osc-allow.yaml", extra, path, sizeof path);
+	tu_horse_plus(dir, "osc-allow.yaml", extra, path, sizeof path);
 	snprintf(rec, sizeof rec, "%s/osc-allow.csv", dir);
 	snprintf(errfile, sizeof errfile, "%s/osc-allow.err", dir);
 	remove(rec);
@@ -864,12 +848,12 @@ static void usage_errors(void **state)
 	    tu_run(NULL, &err, "%s run %s --bus sim --osc 70000", AMBLER_TEST_BINARY, horse), 2);
 	assert_non_null(strstr(err, "--osc: expected a UDP port"));
 	free(err);
-	horse_plus("osc-bad.yaml", "osc:\n  allow: [10.0.0.0/33]\n", path, sizeof path);
+	tu_horse_plus(dir, "osc-bad.yaml", "osc:\n  allow: [10.0.0.0/33]\n", path, sizeof path);
 	assert_int_equal(tu_run(&err, NULL, "%s validate %s", AMBLER_TEST_BINARY, path), 3);
 	if (!strstr(err, "osc.allow: '10.0.0.0/33' is not an IPv4 address or net"))
 		fail_msg("%s", err);
 	free(err);
-	horse_plus("osc-bad2.yaml", "osc:\n  listen: localhost\n", path, sizeof path);
+	tu_horse_plus(dir, "osc-bad2.yaml", "osc:\n  listen: localhost\n", path, sizeof path);
 	assert_int_equal(tu_run(&err, NULL, "%s validate %s", AMBLER_TEST_BINARY, path), 3);
 	assert_non_null(strstr(err, "osc.listen: 'localhost' is not an IPv4 address"));
 	free(err);

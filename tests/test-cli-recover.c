@@ -87,14 +87,6 @@ static int find(const struct amb_recording *r, int e, int kind, const char *what
 	return -1;
 }
 
-static int count(const struct amb_recording *r, int kind)
-{
-	int n = 0;
-	for (int e = 0; e < r->n_events; e++)
-		n += r->events[e].kind == kind;
-	return n;
-}
-
 /* The row at time t. */
 static long row_at(const struct amb_recording *r, double t)
 {
@@ -162,7 +154,7 @@ static void test_servo_comes_back(void **state)
 	assert_true(find(&r, try[0], AMB_EV_RECOVER_MISSING, "lh.hip still silent") < wait[1]);
 	assert_true(find(&r, try[1], AMB_EV_RECOVER_MISSING, "lh.hip still silent") < wait[2]);
 	assert_int_equal(find(&r, try[2], AMB_EV_RECOVER_MISSING, NULL), -1);
-	assert_int_equal(count(&r, AMB_EV_RECOVER_MISSING), 2);
+	assert_int_equal(tu_count_events(&r, AMB_EV_RECOVER_MISSING), 2);
 	/* the set-up again, then the soft start from the present pose, at the third try */
 	setup_again = find(&r, try[2], AMB_EV_SETUP, NULL);
 	resume = find(&r, try[2], AMB_EV_SOFT_START, "resume from the present pose");
@@ -179,7 +171,7 @@ static void test_servo_comes_back(void **state)
 	/* the show goes on: steps after the recovery, the end of the run as asked */
 	assert_true(find(&r, back, AMB_EV_SHOW, "demo: ") > back);
 	assert_true(find(&r, back, AMB_EV_SOFT_STOP, "end of show") > back);
-	assert_int_equal(count(&r, AMB_EV_GAVE_UP), 0);
+	assert_int_equal(tu_count_events(&r, AMB_EV_GAVE_UP), 0);
 	amb_recording_release(&r);
 
 	/* within every limit and continuous, the resume no jump, the fault recovered */
@@ -217,8 +209,8 @@ static void test_servo_never_back(void **state)
 	free(out);
 	out = NULL;
 	load(rec, &r);
-	assert_int_equal(count(&r, AMB_EV_RECOVER_TRY), 3);
-	assert_int_equal(count(&r, AMB_EV_RECOVERED), 0);
+	assert_int_equal(tu_count_events(&r, AMB_EV_RECOVER_TRY), 3);
+	assert_int_equal(tu_count_events(&r, AMB_EV_RECOVERED), 0);
 	gave_up = find(&r, 0, AMB_EV_GAVE_UP, NULL);
 	assert_true(gave_up >= 0);
 	assert_float_equal(r.events[gave_up].value, 3, 1e-9);
@@ -267,7 +259,7 @@ static void test_fault_during_resume(void **state)
 	assert_float_equal(r.events[try4].t_s - r.events[wait].t_s, 8, 1e-6);
 	back = find(&r, try4, AMB_EV_RECOVERED, "4 tries");
 	assert_true(back > try4);
-	assert_int_equal(count(&r, AMB_EV_RECOVERED), 1);
+	assert_int_equal(tu_count_events(&r, AMB_EV_RECOVERED), 1);
 	amb_recording_release(&r);
 	if (check(rec, puppet, &out) != 0)
 		fail_msg("check:\n%s", out);
@@ -423,7 +415,7 @@ static void test_off_by_default(void **state)
 	assert_null(strstr(err, "recover"));
 	free(err);
 	load(rec, &r);
-	assert_int_equal(count(&r, AMB_EV_RECOVER_WAIT) + count(&r, AMB_EV_RECOVER_TRY), 0);
+	assert_int_equal(tu_count_events(&r, AMB_EV_RECOVER_WAIT) + tu_count_events(&r, AMB_EV_RECOVER_TRY), 0);
 	assert_int_equal(find(&r, 0, AMB_EV_SOFT_START, "resume"), -1);
 	amb_recording_release(&r);
 }

@@ -26,22 +26,6 @@ static int setup(void **state)
 	return 0;
 }
 
-/* The horse puppet with text appended, written to dir/name; path out. */
-static void horse_plus(const char *name, const char *extra, char *path, size_t cap)
-{
-	char *text = tu_read_file(horse, NULL), *all;
-	size_t n;
-	assert_non_null(text);
-	n = strlen(text) + strlen(extra) + 1;
-	all = malloc(n);
-	assert_non_null(all);
-	snprintf(all, n, "%s%s", text, extra);
-	snprintf(path, cap, "%s/%s", dir, name);
-	tu_write_file(path, all);
-	free(all);
-	free(text);
-}
-
 /* Lines of horse.yaml: the first appended line is this one. */
 static int horse_lines(void)
 {
@@ -57,7 +41,7 @@ static int horse_lines(void)
 static void expect_problem(const char *name, const char *extra, int line, int col, const char *msg)
 {
 	char path[600], want[800], *out = NULL, *err = NULL;
-	horse_plus(name, extra, path, sizeof path);
+	tu_horse_plus(dir, name, extra, path, sizeof path);
 	if (tu_run(&out, &err, "%s validate %s", AMBLER_TEST_BINARY, path) != 3)
 		fail_msg("%s: validate did not exit 3:\n%s%s", name, out, err);
 	snprintf(want, sizeof want, "%s:%d:%d: %s", path, line, col, msg);
@@ -145,7 +129,7 @@ static void duplicate_names(void **state)
 	/* the show defined again in an included file: the include is the repeat */
 	snprintf(path, sizeof path, "%s/more-shows.yaml", dir);
 	tu_write_file(path, "shows:\n  s: { steps: [{ preset: trot, duration: 2 }] }\n");
-	horse_plus("dup-show.yaml",
+	tu_horse_plus(dir, "dup-show.yaml",
 		   "include: more-shows.yaml\nshows:\n  s:\n    steps: [{ preset: walk, duration: 2 }]\n",
 		   path, sizeof path);
 	assert_int_equal(tu_run(&out, &err, "%s validate %s", AMBLER_TEST_BINARY, path), 3);
@@ -201,7 +185,7 @@ static void every_problem_at_once(void **state)
 	char path[600], *out = NULL, *err = NULL;
 	int lines = 0;
 	(void)state;
-	horse_plus("all.yaml",
+	tu_horse_plus(dir, "all.yaml",
 		   "include: [gone.yaml]\n"
 		   "shows:\n"
 		   "  s:\n"
@@ -366,7 +350,7 @@ static void a_show_that_ends_ends_the_run(void **state)
 	struct amb_recording r;
 	struct amb_diag d = {0};
 	(void)state;
-	horse_plus("twice.yaml",
+	tu_horse_plus(dir, "twice.yaml",
 		   "shows:\n  twice:\n    loops: 2\n    steps:\n"
 		   "      - { preset: walk, duration: 3 }\n      - { preset: trot, duration: 2 }\n",
 		   path, sizeof path);
@@ -412,6 +396,29 @@ static double worst_goal_difference(const struct amb_recording *a, const struct 
 }
 
 /*
+ * Three runs of the shipped exhibit with args (a show, --start-at), each
+ * started on the simulated clock at 2026-05-04 starts[i] (UTC) for
+ * duration[i] s, recorded into rec[i] and loaded into r[i].
+ */
+static void synced_runs(const char *name, const char *args, const char *const starts[3],
+			const double duration[3], char rec[3][400], struct amb_recording r[3])
+{
+	struct amb_diag d = {0};
+	for (int i = 0; i < 3; i++) {
+		char *err = NULL;
+		snprintf(rec[i], 400, "%s/%s%d.csv", dir, name, i);
+		if (tu_run(NULL, &err,
+			   "TZ=UTC %s run %s/config/horse-exhibit.yaml %s --no-realtime --quiet "
+			   "--sim-clock 2026-05-04T%sZ --duration %g --record %s",
+			   AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR, args, starts[i], duration[i],
+			   rec[i]) != 0)
+			fail_msg("run %d:\n%s", i, err);
+		free(err);
+		assert_int_equal(amb_recording_load(&r[i], rec[i], NULL, &d), 0);
+	}
+}
+
+/*
  * --start-at: two runs started at different times before TIME play the
  * same goals at the same wall times; one started 10 s after TIME catches up
  * and then plays within a tick of them.
@@ -422,23 +429,10 @@ static void start_at_plays_in_phase(void **state)
 	static const double duration[] = {45, 42, 25};
 	char rec[3][400];
 	struct amb_recording r[3];
-	struct amb_diag d = {0};
 	double worst;
 	long n;
 	(void)state;
-	for (int i = 0; i < 3; i++) {
-		char *err = NULL;
-		snprintf(rec[i], sizeof rec[i], "%s/sync%d.csv", dir, i);
-		if (tu_run(NULL, &err,
-			   "%s run %s/config/horse-exhibit.yaml --show demo --no-realtime --quiet "
-			   "--start-at 2026-05-04T10:00:10Z --sim-clock 2026-05-04T%sZ "
-			   "--duration %g --record %s",
-			   AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR, starts[i], duration[i],
-			   rec[i]) != 0)
-			fail_msg("run %d:\n%s", i, err);
-		free(err);
-		assert_int_equal(amb_recording_load(&r[i], rec[i], NULL, &d), 0);
-	}
+	synced_runs("sync", "--show demo --start-at 2026-05-04T10:00:10Z", starts, duration, rec, r);
 	/* from TIME (10 s into the first run) until the first soft stop */
 	worst = worst_goal_difference(&r[0], &r[1], 3, 10, 45, &n);
 	assert_true(n > 3000);
@@ -466,24 +460,12 @@ static void start_at_with_a_schedule(void **state)
 	static const double duration[] = {60, 40, 30};
 	char rec[3][400], *ev;
 	struct amb_recording r[3];
-	struct amb_diag d = {0};
 	double worst;
 	long n;
 	(void)state;
-	for (int i = 0; i < 3; i++) {
-		char *err = NULL;
-		snprintf(rec[i], sizeof rec[i], "%s/sched-sync%d.csv", dir, i);
-		/* TIME days before: the window open at the start, or the next */
-		if (tu_run(NULL, &err,
-			   "TZ=UTC %s run %s/config/horse-exhibit.yaml --show exhibit --no-realtime "
-			   "--quiet --start-at 2026-05-01T08:00:00Z --sim-clock 2026-05-04T%sZ "
-			   "--duration %g --record %s",
-			   AMBLER_TEST_BINARY, AMBLER_TEST_SOURCE_DIR, starts[i], duration[i],
-			   rec[i]) != 0)
-			fail_msg("run %d:\n%s", i, err);
-		free(err);
-		assert_int_equal(amb_recording_load(&r[i], rec[i], NULL, &d), 0);
-	}
+	/* TIME days before: the window open at the start, or the next */
+	synced_runs("sched-sync", "--show exhibit --start-at 2026-05-01T08:00:00Z", starts, duration,
+		    rec, r);
 	/* standing in the first step's pose until the opening, then on to the next step */
 	ev = events_of(rec[0]);
 	assert_non_null(strstr(ev, "0.000000,-1,,show,0.000000,exhibit: old-walk\n"));
@@ -517,7 +499,7 @@ static char *night_run(const char *clock, const char *args, const char *name)
 	    "    steps:\n      - { name: a, preset: walk, duration: 1800 }\n"
 	    "      - { name: b, preset: trot, duration: 3600 }\n";
 	char path[600], rec[400], *err = NULL, *ev;
-	horse_plus("night.yaml", night, path, sizeof path);
+	tu_horse_plus(dir, "night.yaml", night, path, sizeof path);
 	snprintf(rec, sizeof rec, "%s/%s.csv", dir, name);
 	/* Europe/Berlin's rules written out, so no time zone database is needed */
 	if (tu_run(NULL, &err,
@@ -599,9 +581,9 @@ static void sighup_reloads_a_service(void **state)
 	    "      - { name: a3, preset: walk, duration: 1.5, tempo: 2 }\n";
 	char path[600], valid[600], invalid[600], rec[400], errfile[400], *err, *ev, *after;
 	(void)state;
-	horse_plus("svc.yaml", show_a, path, sizeof path);
-	horse_plus("svc-b.yaml", show_b, valid, sizeof valid);
-	horse_plus("svc-bad.yaml", show_bad, invalid, sizeof invalid);
+	tu_horse_plus(dir, "svc.yaml", show_a, path, sizeof path);
+	tu_horse_plus(dir, "svc-b.yaml", show_b, valid, sizeof valid);
+	tu_horse_plus(dir, "svc-bad.yaml", show_bad, invalid, sizeof invalid);
 	snprintf(rec, sizeof rec, "%s/svc.csv", dir);
 	snprintf(errfile, sizeof errfile, "%s/svc.err", dir);
 	tu_run(NULL, NULL,
@@ -655,7 +637,7 @@ static void reload_names_what_needs_a_restart(void **state)
 	struct amb_recording r;
 	struct amb_diag d = {0};
 	(void)state;
-	horse_plus("svc-r.yaml", show, path, sizeof path);
+	tu_horse_plus(dir, "svc-r.yaml", show, path, sizeof path);
 	text = tu_read_file(path, NULL);
 	/* a comment line moves every servo's line: no change by itself */
 	t1 = tu_replaced(text, "rate_hz: 100", "# faster\nrate_hz: 50");

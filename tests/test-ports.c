@@ -356,6 +356,20 @@ static void sim_next_path(struct tu_sim *s)
 	s->path[n] = '\0';
 }
 
+/*
+ * The adapter unplugged (the simulator closes its pty, the node goes with
+ * it) for away_us, then plugged in again on a new pty behind the same node.
+ */
+static void unplug_and_replug(struct tu_sim *s, const char *node, useconds_t away_us)
+{
+	assert_int_equal(kill(s->pid, SIGUSR1), 0);
+	unlink(node);
+	usleep(away_us);
+	assert_int_equal(kill(s->pid, SIGUSR2), 0);
+	sim_next_path(s);
+	sh("ln -sfn %s %s", s->path, node);
+}
+
 /* The index of the first event of kind (by name) with detail containing what, from index from. */
 static int find_event(const struct amb_recording *rec, int from, const char *kind, const char *what)
 {
@@ -397,12 +411,7 @@ static void test_unplug_replug(void **state)
 	pid = run_start(args, errpath);
 	wait_rows(recpath, 180); /* walking, past the soft start */
 	/* unplugged: the node goes with the adapter */
-	assert_int_equal(kill(s.pid, SIGUSR1), 0);
-	unlink(node);
-	usleep(600000);
-	assert_int_equal(kill(s.pid, SIGUSR2), 0);
-	sim_next_path(&s);
-	sh("ln -sfn %s %s", s.path, node);
+	unplug_and_replug(&s, node, 600000);
 	/* the fault was recovered (the adapter found again, the run resumed): a normal end */
 	assert_int_equal(run_wait(pid), 0);
 	tu_sim_stop(&s);
@@ -553,12 +562,7 @@ static void test_unplug_replug_watchdog(void **state)
 	snprintf(args, sizeof args, "%s --preset walk --duration 4 --priority 0 --record %s", puppet, recpath);
 	pid = run_start(args, errpath);
 	wait_rows(recpath, 180);
-	assert_int_equal(kill(s.pid, SIGUSR1), 0);
-	unlink(node);
-	usleep(1000000); /* twice the watchdog: every servo trips */
-	assert_int_equal(kill(s.pid, SIGUSR2), 0);
-	sim_next_path(&s);
-	sh("ln -sfn %s %s", s.path, node);
+	unplug_and_replug(&s, node, 1000000); /* twice the watchdog: every servo trips */
 	assert_int_equal(run_wait(pid), 0); /* recovered: a normal end */
 	tu_sim_stop(&s);
 	amb_recording_events_path(recpath, events, sizeof events);
@@ -604,12 +608,7 @@ static void test_unplug_replug_recover(void **state)
 	snprintf(args, sizeof args, "%s --duration 4 --priority 0 --record %s", puppet, recpath);
 	pid = run_start(args, errpath);
 	wait_rows(recpath, 180);
-	assert_int_equal(kill(s.pid, SIGUSR1), 0);
-	unlink(node);
-	usleep(600000);
-	assert_int_equal(kill(s.pid, SIGUSR2), 0);
-	sim_next_path(&s);
-	sh("ln -sfn %s %s", s.path, node);
+	unplug_and_replug(&s, node, 600000);
 	assert_int_equal(run_wait(pid), 0);
 	tu_sim_stop(&s);
 	err = tu_read_file(errpath, NULL);

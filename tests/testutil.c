@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 #include "testutil.h"
 
+#include "ambler/recording.h"
+
 #include "ambler/motion.h"
 #include "ambler/options.h"
 #include "ambler/shape.h"
@@ -283,4 +285,29 @@ void tu_write_exhibit_with_gpio(const char *path)
 	tu_write_file(path, out);
 	free(out);
 	free(text);
+}
+
+void tu_horse_plus(const char *dir, const char *name, const char *extra, char *path, size_t cap)
+{
+	char horse[512], *text, *all;
+	size_t n;
+	snprintf(horse, sizeof horse, "%s/config/horse.yaml", AMBLER_TEST_SOURCE_DIR);
+	text = tu_read_file(horse, NULL);
+	assert_non_null(text);
+	n = strlen(text) + strlen(extra) + 1;
+	all = malloc(n);
+	assert_non_null(all);
+	snprintf(all, n, "%s%s", text, extra);
+	snprintf(path, cap, "%s/%s", dir, name);
+	tu_write_file(path, all);
+	free(all);
+	free(text);
+}
+
+int tu_count_events(const struct amb_recording *r, int kind)
+{
+	int n = 0;
+	for (int e = 0; e < r->n_events; e++)
+		n += r->events[e].kind == kind;
+	return n;
 }

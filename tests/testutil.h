@@ -23,6 +23,11 @@ void tu_write_file(const char *path, const char *text);
  */
 int tu_run_reloaded(const char *puppet, const char *args, const char *rec, const char *errfile,
 		    const char *changed, const char *after);
+/* config/horse.yaml with extra appended, written to dir/name; its path into path. */
+void tu_horse_plus(const char *dir, const char *name, const char *extra, char *path, size_t cap);
+struct amb_recording;
+/* The events of kind in a recording. */
+int tu_count_events(const struct amb_recording *r, int kind);
 /* config/horse-exhibit.yaml with its example gpio section out of its comment, into path. */
 void tu_write_exhibit_with_gpio(const char *path);
 /* text with the first from replaced by to (which must be there; fails the test if not); free it. */
