@@ -12,6 +12,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -203,19 +204,22 @@ int bench_run(struct bench_report *r, int quick)
 	static struct bench_run_state b;
 	const char *found = cli_data_path("../config/horse.yaml");
 	char path[4096];
-	struct bench_sched saved;
-	int rt, rc;
+	struct sched_param sp = {.sched_priority = 50}, old_sp;
+	int old_policy = sched_getscheduler(0), rt, rc;
 	if (!found) {
 		cli_error("bench: the example puppet config/horse.yaml was not found");
 		return -1;
 	}
 	snprintf(path, sizeof path, "%s", found); /* cli_data_path's buffer is reused */
-	rt = bench_realtime(&saved);
+	sched_getparam(0, &old_sp);
+	/* The loop runs with real-time priority where it may, as 'ambler run' does. */
+	rt = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
 	bench_add(r, "run_realtime_priority", rt, "",
 		  "run loop: SCHED_FIFO priority granted (1 yes)");
 	rc = one_rate(r, path, 100, quick ? 100 : 1000, &b);
 	if (rc == 0)
 		rc = one_rate(r, path, 200, quick ? 200 : 2000, &b);
-	bench_realtime_end(&saved);
+	if (rt)
+		sched_setscheduler(0, old_policy, &old_sp);
 	return rc;
 }

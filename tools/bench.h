@@ -3,7 +3,6 @@
 #ifndef AMBLER_BENCH_H
 #define AMBLER_BENCH_H
 
-#include <sched.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -20,18 +19,6 @@ void bench_add_target(struct bench_report *r, const char *key, double value, dou
 		      const char *unit, const char *label);
 /* The fraction of the wire limit the real-transport bus cycles must reach (--wire-target). */
 double bench_wire_target(const struct bench_report *r);
-/*
- * The loop's real-time priority (SCHED_FIFO 50, where allowed), as 'ambler
- * run' takes it, so that a figure measures the host as it runs a puppet.
- * bench_realtime() returns 1 if granted; bench_realtime_end() puts the old
- * scheduling back.
- */
-struct bench_sched {
-	int policy, raised;
-	struct sched_param param;
-};
-int bench_realtime(struct bench_sched *saved);
-void bench_realtime_end(const struct bench_sched *saved);
 /* Monotonic clock in nanoseconds. */
 uint64_t bench_now_ns(void);
 

@@ -48,21 +48,6 @@ double bench_wire_target(const struct bench_report *r)
 	return r->wire_target;
 }
 
-int bench_realtime(struct bench_sched *saved)
-{
-	struct sched_param sp = {.sched_priority = 50};
-	saved->policy = sched_getscheduler(0);
-	sched_getparam(0, &saved->param);
-	saved->raised = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
-	return saved->raised;
-}
-
-void bench_realtime_end(const struct bench_sched *saved)
-{
-	if (saved->raised)
-		sched_setscheduler(0, saved->policy, &saved->param);
-}
-
 uint64_t bench_now_ns(void)
 {
 	struct timespec ts;
